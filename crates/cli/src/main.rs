@@ -1,0 +1,69 @@
+//! `snakeswarm`: the command line of the snakeswarm laboratory.
+
+mod bench;
+mod calibrate;
+mod output;
+mod run;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// A laboratory for collective robotic organisms: a swarm that explores, docks into
+/// a Snakebot to climb, and splits again (Kuyucu, Tanev, Shimohara 2013).
+#[derive(Parser)]
+#[command(name = "snakeswarm", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one trial and summarise it.
+    Run(run::RunArgs),
+    /// Show scenarios.
+    #[command(subcommand)]
+    Scenario(ScenarioCommand),
+    /// Measure simulation speed (simulated seconds per wall second, one thread).
+    Bench(bench::BenchArgs),
+    /// Measure the pheromone levels robots sense, to tune the pheromone parameters.
+    Calibrate(calibrate::CalibrateArgs),
+}
+
+#[derive(Subcommand)]
+enum ScenarioCommand {
+    /// Print a scenario, every value resolved, as TOML to start your own from.
+    Show {
+        /// A built-in scenario's name or a scenario file.
+        #[arg(default_value = "corridor")]
+        scenario: String,
+    },
+    /// List the built-in scenarios.
+    List,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run::run(args),
+        Command::Scenario(ScenarioCommand::Show { scenario }) => {
+            output::load_scenario(&scenario).map(|s| print!("{}", s.to_toml()))
+        }
+        Command::Scenario(ScenarioCommand::List) => {
+            snakeswarm_sim::Scenario::BUILT_IN
+                .iter()
+                .for_each(|n| println!("{n}"));
+            Ok(())
+        }
+        Command::Bench(args) => bench::bench(args),
+        Command::Calibrate(args) => calibrate::calibrate(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

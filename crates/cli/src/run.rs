@@ -1,0 +1,155 @@
+//! `snakeswarm run`: one trial, a summary, and optionally snapshots.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Result, bail};
+use clap::Args;
+use serde::Serialize;
+use snakeswarm_sim::scenario::ControllerKind;
+use snakeswarm_sim::{Outcome, World};
+
+use crate::output::{ensure_dir, load_scenario, progress_bar, write_atomic};
+
+/// Arguments of `snakeswarm run`.
+#[derive(Args)]
+pub struct RunArgs {
+    /// A built-in scenario's name or a scenario file.
+    #[arg(long, default_value = "corridor")]
+    scenario: String,
+    /// Seed of the trial (default: the scenario's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Simulated seconds to run (default: the scenario's trial length).
+    #[arg(long)]
+    seconds: Option<f64>,
+    /// The robots' controller (default: the scenario's).
+    #[arg(long)]
+    controller: Option<ControllerKind>,
+    /// Folder for summary.json and snapshots.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Simulated times, seconds, at which to write a snapshot PNG into --out,
+    /// e.g. 10,78,260.
+    #[arg(long, value_delimiter = ',')]
+    snapshots: Vec<f64>,
+    /// Print the summary as one JSON object on standard output, and nothing else.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The summary of one run: the deterministic outcome plus how long it took.
+#[derive(Serialize)]
+struct Summary {
+    #[serde(flatten)]
+    outcome: Outcome,
+    wall_s: f64,
+    realtime_factor: f64,
+}
+
+/// Runs `snakeswarm run`.
+pub fn run(args: RunArgs) -> Result<()> {
+    let mut scenario = load_scenario(&args.scenario)?;
+    if let Some(c) = args.controller {
+        scenario.controller = c;
+    }
+    let seconds = args.seconds.unwrap_or(scenario.trial_seconds);
+    if !(seconds.is_finite() && seconds > 0.0) {
+        bail!("--seconds must be a positive number of simulated seconds, is {seconds}");
+    }
+    let mut snapshots = args.snapshots.clone();
+    snapshots.sort_by(f64::total_cmp);
+    if let Some(t) = snapshots
+        .iter()
+        .find(|t| !(t.is_finite() && **t >= 0.0 && **t <= seconds))
+    {
+        bail!("--snapshots: {t} s is not within the run's 0 to {seconds} s");
+    }
+    if !snapshots.is_empty() && args.out.is_none() {
+        bail!("--snapshots needs --out DIR to write the images into");
+    }
+    if let Some(dir) = &args.out {
+        ensure_dir(dir)?;
+    }
+    let seed = args.seed.unwrap_or(scenario.seed);
+    let mut world = World::new(Arc::new(scenario), seed);
+
+    let bar = progress_bar(seconds.round() as u64, "sim s");
+    let started = Instant::now();
+    let mut pending = snapshots.iter().peekable();
+    let mut write_due = |world: &World| -> Result<()> {
+        while let Some(&&t) = pending.peek() {
+            if world.time() + 1e-9 < t {
+                break;
+            }
+            if let Some(dir) = &args.out {
+                let png = snakeswarm_sim::record::snapshot_png(world, 2400)?;
+                write_atomic(&dir.join(format!("snapshot_{:07.1}s.png", t)), &png)?;
+            }
+            pending.next();
+        }
+        Ok(())
+    };
+    write_due(&world)?;
+    let end = world.scenario().steps_for(seconds);
+    let per_second = world.scenario().steps_for(1.0).max(1);
+    while world.steps() < end {
+        world.step();
+        write_due(&world)?;
+        if world.steps().is_multiple_of(per_second) {
+            bar.set_position(world.time().round() as u64);
+        }
+    }
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+    let outcome = world.outcome();
+    let summary = Summary {
+        realtime_factor: outcome.simulated_s / wall_s.max(1e-9),
+        outcome,
+        wall_s,
+    };
+    let json = serde_json::to_string_pretty(&summary)?;
+    if let Some(dir) = &args.out {
+        write_atomic(&dir.join("summary.json"), format!("{json}\n").as_bytes())?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        print_human(&summary);
+    }
+    Ok(())
+}
+
+fn print_human(s: &Summary) {
+    let o = &s.outcome;
+    println!(
+        "{} · seed {} · {} controller · {} robots",
+        o.scenario, o.seed, o.controller, o.robots
+    );
+    println!(
+        "  simulated        {:.1} s in {:.1} s wall ({:.0}x real time)",
+        o.simulated_s, s.wall_s, s.realtime_factor
+    );
+    println!(
+        "  checkpoints      {} of {} visited ({:.0}%)",
+        o.checkpoints_visited,
+        o.checkpoints_total,
+        100.0 * o.checkpoints_visited as f64 / o.checkpoints_total.max(1) as f64
+    );
+    match o.first_cleared_s {
+        Some(t) => println!(
+            "  cleared          {} robots, the first after {:.1} s",
+            o.robots_cleared, t
+        ),
+        None => println!("  cleared          no robot cleared all obstacles"),
+    }
+    println!("  easternmost      x = {:.2} m", o.max_x);
+    println!("  fitness (Eq. 2)  {}", o.fitness);
+    if o.robots_escaped > 0 {
+        println!(
+            "  warning          {} robots left the arena (a physics failure)",
+            o.robots_escaped
+        );
+    }
+}

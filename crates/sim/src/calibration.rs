@@ -1,0 +1,99 @@
+//! Measurements that settle the numbers the paper leaves open.
+//!
+//! [`pheromone_levels`] checks the pheromone tuning against §5: "600 ... is the
+//! commonly encountered minimum pheromone concentration surrounding a robot in an
+//! already explored area", and a smaller value means ground only partly explored.
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use crate::{Scenario, World};
+
+/// Percentiles of a set of `lowestPH` samples.
+#[derive(Clone, Debug, Serialize)]
+pub struct Spread {
+    /// Number of samples.
+    pub samples: usize,
+    /// 10th percentile.
+    pub p10: f64,
+    /// Median.
+    pub median: f64,
+    /// 90th percentile.
+    pub p90: f64,
+}
+
+impl Spread {
+    fn of(mut v: Vec<f64>) -> Self {
+        v.sort_by(f64::total_cmp);
+        let at = |q: f64| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v[((v.len() - 1) as f64 * q).round() as usize]
+            }
+        };
+        Self {
+            samples: v.len(),
+            p10: at(0.1),
+            median: at(0.5),
+            p90: at(0.9),
+        }
+    }
+}
+
+/// `lowestPH` as robots sense it on ground explored long ago and on ground they
+/// are exploring now.
+#[derive(Clone, Debug, Serialize)]
+pub struct PheromoneLevels {
+    /// Samples where the checkpoint nearest the robot was first visited at least
+    /// `explored_after_s` before.
+    pub explored: Spread,
+    /// Samples where it was first visited within the last `frontier_within_s`.
+    pub frontier: Spread,
+    /// The age that counts as explored, seconds.
+    pub explored_after_s: f64,
+    /// The age that counts as the frontier, seconds.
+    pub frontier_within_s: f64,
+}
+
+/// Runs `seeds` trials of `seconds` and samples every robot's `lowestPH` once a
+/// simulated second, sorted by how long ago the ground under it was first reached.
+pub fn pheromone_levels(scenario: &Arc<Scenario>, seeds: &[u64], seconds: f64) -> PheromoneLevels {
+    let (explored_after_s, frontier_within_s) = (60.0, 5.0);
+    let (mut explored, mut frontier) = (Vec::new(), Vec::new());
+    for &seed in seeds {
+        let mut world = World::new(scenario.clone(), seed);
+        let per_second = scenario.steps_for(1.0).max(1);
+        while world.time() < seconds {
+            world.step();
+            if !world.steps().is_multiple_of(per_second) {
+                continue;
+            }
+            let now = world.time();
+            for r in world.robots() {
+                let [x, y, _] = r.pose.position;
+                let lowest = world.pheromone().sample(x, y).lowest() as f64;
+                let nearest = world.arena().checkpoints.iter().enumerate().min_by(|a, b| {
+                    let d = |c: &(f64, f64)| (c.0 - x).powi(2) + (c.1 - y).powi(2);
+                    d(a.1).total_cmp(&d(b.1))
+                });
+                let Some(first) = nearest.and_then(|(k, _)| world.metrics().visited_at[k]) else {
+                    continue;
+                };
+                let age = now - first;
+                if age >= explored_after_s {
+                    explored.push(lowest);
+                } else if age <= frontier_within_s {
+                    frontier.push(lowest);
+                }
+            }
+        }
+    }
+    PheromoneLevels {
+        explored: Spread::of(explored),
+        frontier: Spread::of(frontier),
+        explored_after_s,
+        frontier_within_s,
+    }
+}

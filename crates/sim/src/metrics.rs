@@ -1,0 +1,153 @@
+//! What a trial achieved: checkpoints visited, robots that cleared all obstacles,
+//! when each first happened, and the fitness of Equation 2. Metrics only read the
+//! world; they never change it.
+
+use serde::Serialize;
+
+use crate::arena::Arena;
+
+/// Running tallies of one trial.
+#[derive(Clone, Debug)]
+pub struct Metrics {
+    checkpoints: Vec<(f64, f64)>,
+    radius_sq: f64,
+    /// The checkpoints lie on a square grid: per grid point, its index, so a robot
+    /// checks only the points near it.
+    grid: Vec<Option<usize>>,
+    grid_nx: usize,
+    spacing: f64,
+    cleared_x: Option<f64>,
+    length: f64,
+    width: f64,
+    /// When each checkpoint was first visited.
+    pub visited_at: Vec<Option<f64>>,
+    /// When each robot first cleared all obstacles.
+    pub cleared_at: Vec<Option<f64>>,
+    /// The easternmost x any robot's centre has reached.
+    pub max_x: f64,
+    /// Per robot, whether it has ever been found outside the arena.
+    pub escaped: Vec<bool>,
+}
+
+impl Metrics {
+    /// Empty tallies for `robots` robots in `arena`.
+    pub fn new(arena: &Arena, checkpoint_radius: f64, robots: usize) -> Self {
+        let spacing = arena.checkpoint_spacing;
+        let cell = |v: f64| (v / spacing).floor() as usize;
+        let (grid_nx, grid_ny) = (cell(arena.length) + 1, cell(arena.width) + 1);
+        let mut grid = vec![None; grid_nx * grid_ny];
+        for (k, &(x, y)) in arena.checkpoints.iter().enumerate() {
+            grid[cell(y) * grid_nx + cell(x)] = Some(k);
+        }
+        Self {
+            checkpoints: arena.checkpoints.clone(),
+            radius_sq: checkpoint_radius * checkpoint_radius,
+            grid,
+            grid_nx,
+            spacing,
+            cleared_x: arena.cleared_x,
+            length: arena.length,
+            width: arena.width,
+            visited_at: vec![None; arena.checkpoints.len()],
+            cleared_at: vec![None; robots],
+            max_x: f64::NEG_INFINITY,
+            escaped: vec![false; robots],
+        }
+    }
+
+    /// Looks at robot `robot`'s centre at `time`.
+    pub fn observe(&mut self, time: f64, robot: usize, [x, y, z]: [f64; 3]) {
+        self.max_x = self.max_x.max(x);
+        // A centre more than a shell's width outside the floor or below it has left
+        // the arena: through a wall, or through the floor.
+        let margin = 0.05;
+        if !(x > -margin
+            && x < self.length + margin
+            && y > -margin
+            && y < self.width + margin
+            && z > -margin)
+        {
+            self.escaped[robot] = true;
+        }
+        if self.cleared_x.is_some_and(|cx| x > cx) && self.cleared_at[robot].is_none() {
+            self.cleared_at[robot] = Some(time);
+        }
+        let reach = (self.radius_sq.sqrt() / self.spacing).ceil() as i64;
+        let (ci, cj) = (
+            (x / self.spacing).floor() as i64,
+            (y / self.spacing).floor() as i64,
+        );
+        let grid_ny = (self.grid.len() / self.grid_nx) as i64;
+        for j in (cj - reach).max(0)..=(cj + reach).min(grid_ny - 1) {
+            for i in (ci - reach).max(0)..=(ci + reach).min(self.grid_nx as i64 - 1) {
+                let Some(k) = self.grid[j as usize * self.grid_nx + i as usize] else {
+                    continue;
+                };
+                let c = self.checkpoints[k];
+                if self.visited_at[k].is_none()
+                    && (c.0 - x).powi(2) + (c.1 - y).powi(2) <= self.radius_sq
+                {
+                    self.visited_at[k] = Some(time);
+                }
+            }
+        }
+    }
+
+    /// Checkpoints visited so far.
+    pub fn checkpoints_visited(&self) -> usize {
+        self.visited_at.iter().filter(|v| v.is_some()).count()
+    }
+
+    /// Checkpoints visited whose x lies in [x0, x1).
+    pub fn checkpoints_visited_between(&self, x0: f64, x1: f64) -> usize {
+        self.checkpoints
+            .iter()
+            .zip(&self.visited_at)
+            .filter(|(c, v)| v.is_some() && c.0 >= x0 && c.0 < x1)
+            .count()
+    }
+
+    /// Robots that have cleared all obstacles.
+    pub fn robots_cleared(&self) -> usize {
+        self.cleared_at.iter().filter(|v| v.is_some()).count()
+    }
+
+    /// When the first robot cleared all obstacles.
+    pub fn first_cleared(&self) -> Option<f64> {
+        self.cleared_at.iter().flatten().copied().reduce(f64::min)
+    }
+
+    /// Equation 2: 10 x robots that cleared all obstacles + checkpoints visited.
+    pub fn fitness(&self) -> f64 {
+        10.0 * self.robots_cleared() as f64 + self.checkpoints_visited() as f64
+    }
+}
+
+/// The deterministic outcome of one trial: equal for equal binary, scenario and seed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Outcome {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The trial's seed.
+    pub seed: u64,
+    /// The controller that drove the robots.
+    pub controller: String,
+    /// Simulated seconds run.
+    pub simulated_s: f64,
+    /// Number of robots.
+    pub robots: usize,
+    /// Checkpoints visited.
+    pub checkpoints_visited: usize,
+    /// Checkpoints in the arena.
+    pub checkpoints_total: usize,
+    /// Robots that cleared all obstacles.
+    pub robots_cleared: usize,
+    /// When the first one did, seconds.
+    pub first_cleared_s: Option<f64>,
+    /// Equation 2.
+    pub fitness: f64,
+    /// The easternmost x a robot's centre reached, metres.
+    pub max_x: f64,
+    /// Robots found outside the arena at any time (a physics failure; 0 expected).
+    pub robots_escaped: usize,
+}

@@ -1,0 +1,315 @@
+//! The stigmergic medium of §3.1: a grid of robot-sized cells over the floor on
+//! which robots deposit pheromone, which diffuses to neighbouring cells and
+//! evaporates. The environment stores it; robots only sample their surroundings.
+
+use crate::arena::Arena;
+use crate::scenario::PheromoneSpec;
+
+/// Offsets of the 8 neighbours, counter-clockwise from east, so that neighbour k
+/// lies at bearing k * 45 degrees.
+pub const NEIGHBOURS: [(i32, i32); 8] = [
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+];
+
+/// What a robot's chemical sensor reads: its own cell and the 8 around it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// The concentration in the robot's own cell.
+    pub centre: f32,
+    /// The 8 neighbours in [`NEIGHBOURS`] order; a wall or off-floor cell reads `None`.
+    pub neighbours: [Option<f32>; 8],
+}
+
+impl Sample {
+    /// The lowest concentration sampled, the paper's `lowestPH`.
+    pub fn lowest(&self) -> f32 {
+        self.neighbours
+            .iter()
+            .flatten()
+            .fold(self.centre, |m, &v| m.min(v))
+    }
+}
+
+/// The pheromone field.
+#[derive(Clone, Debug)]
+pub struct PheromoneGrid {
+    nx: usize,
+    ny: usize,
+    cell: f64,
+    deposit: f32,
+    keep: f32,
+    diffusion: f32,
+    values: Vec<f32>,
+    scratch: Vec<f32>,
+    /// Cells whose centre lies in a wall or off the floor: they hold nothing.
+    wall: Vec<bool>,
+    /// Per cell, bit k set when pheromone may flow to neighbour k: the neighbour is
+    /// on the floor, not a wall cell, and no wall stands between the two centres.
+    open: Vec<u8>,
+}
+
+impl PheromoneGrid {
+    /// An empty field over the arena's floor.
+    pub fn new(spec: &PheromoneSpec, arena: &Arena) -> Self {
+        let nx = (arena.length / spec.cell).ceil() as usize;
+        let ny = (arena.width / spec.cell).ceil() as usize;
+        let centre =
+            |i: usize, j: usize| ((i as f64 + 0.5) * spec.cell, (j as f64 + 0.5) * spec.cell);
+        let obstacles = arena.obstacles();
+        let mut wall = vec![false; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                let (x, y) = centre(i, j);
+                // The last row and column overhang the floor when the arena is not a
+                // whole number of cells; those whose centre is off the floor are walls,
+                // or pheromone would creep around the ends of walls through them.
+                let off_floor = x > arena.length || y > arena.width;
+                wall[j * nx + i] = off_floor || obstacles.iter().any(|w| w.contains(x, y));
+            }
+        }
+        let mut open = vec![0u8; nx * ny];
+        for j in 0..ny {
+            for i in 0..nx {
+                if wall[j * nx + i] {
+                    continue;
+                }
+                for (k, (di, dj)) in NEIGHBOURS.iter().enumerate() {
+                    let (ni, nj) = (i as i64 + *di as i64, j as i64 + *dj as i64);
+                    if ni < 0 || nj < 0 || ni >= nx as i64 || nj >= ny as i64 {
+                        continue;
+                    }
+                    let (ni, nj) = (ni as usize, nj as usize);
+                    let blocked = wall[nj * nx + ni]
+                        || obstacles
+                            .iter()
+                            .any(|w| w.crosses(centre(i, j), centre(ni, nj)));
+                    if !blocked {
+                        open[j * nx + i] |= 1 << k;
+                    }
+                }
+            }
+        }
+        Self {
+            nx,
+            ny,
+            cell: spec.cell,
+            deposit: spec.deposit as f32,
+            keep: spec.evaporation_keep as f32,
+            diffusion: spec.diffusion as f32,
+            values: vec![0.0; nx * ny],
+            scratch: vec![0.0; nx * ny],
+            wall,
+            open,
+        }
+    }
+
+    /// Cells along x and y.
+    pub fn dims(&self) -> (usize, usize) {
+        (self.nx, self.ny)
+    }
+
+    /// Side of a cell, metres.
+    pub fn cell(&self) -> f64 {
+        self.cell
+    }
+
+    /// Concentrations, row-major with x fastest.
+    pub fn values(&self) -> &[f32] {
+        &self.values
+    }
+
+    /// Which cells are walls, in the order of [`Self::values`].
+    pub fn walls(&self) -> &[bool] {
+        &self.wall
+    }
+
+    /// The cell under the point, if it is on the floor.
+    pub fn cell_at(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        let (i, j) = ((x / self.cell).floor(), (y / self.cell).floor());
+        (i >= 0.0 && j >= 0.0 && (i as usize) < self.nx && (j as usize) < self.ny)
+            .then_some((i as usize, j as usize))
+    }
+
+    /// Adds one robot's deposit of a control step to the cell under (x, y); a wall
+    /// cell or a point off the floor takes nothing.
+    pub fn deposit_at(&mut self, x: f64, y: f64) {
+        self.add(x, y, self.deposit);
+    }
+
+    /// Adds `amount` to the cell under (x, y), unless it is a wall or off the floor.
+    pub fn add(&mut self, x: f64, y: f64, amount: f32) {
+        if let Some((i, j)) = self.cell_at(x, y) {
+            let c = j * self.nx + i;
+            if !self.wall[c] {
+                self.values[c] += amount;
+            }
+        }
+    }
+
+    /// What a robot at (x, y) senses.
+    pub fn sample(&self, x: f64, y: f64) -> Sample {
+        let Some((i, j)) = self.cell_at(x, y) else {
+            return Sample::default();
+        };
+        let c = j * self.nx + i;
+        let mut s = Sample {
+            centre: self.values[c],
+            neighbours: [None; 8],
+        };
+        for (k, (di, dj)) in NEIGHBOURS.iter().enumerate() {
+            let (ni, nj) = (i as i64 + *di as i64, j as i64 + *dj as i64);
+            if ni >= 0 && nj >= 0 && (ni as usize) < self.nx && (nj as usize) < self.ny {
+                let n = nj as usize * self.nx + ni as usize;
+                if !self.wall[n] {
+                    s.neighbours[k] = Some(self.values[n]);
+                }
+            }
+        }
+        s
+    }
+
+    /// One control step of the medium: diffusion, then evaporation.
+    pub fn step(&mut self) {
+        self.diffuse_and_scale(self.keep);
+    }
+
+    /// Every cell sends `diffusion / 8` of its content to each open neighbour and
+    /// keeps the shares of the closed ones, so the total is conserved.
+    pub fn diffuse(&mut self) {
+        self.diffuse_and_scale(1.0);
+    }
+
+    /// Every cell keeps `evaporation_keep` of its content.
+    pub fn evaporate(&mut self) {
+        let keep = self.keep;
+        self.values.iter_mut().for_each(|v| *v *= keep);
+    }
+
+    /// Diffusion followed by a uniform scaling, in one pass. Written as a gather
+    /// (each cell sums what flows in) because flow is allowed both ways or neither
+    /// between two floor cells, so no cell is written twice.
+    fn diffuse_and_scale(&mut self, scale: f32) {
+        let share = self.diffusion / 8.0;
+        let nx = self.nx as isize;
+        let offsets: [isize; 8] = NEIGHBOURS.map(|(di, dj)| dj as isize * nx + di as isize);
+        let v = &self.values;
+        for (c, out) in self.scratch.iter_mut().enumerate() {
+            let mask = self.open[c];
+            let mut inflow = 0.0;
+            for (k, off) in offsets.iter().enumerate() {
+                if mask & (1 << k) != 0 {
+                    inflow += v[(c as isize + off) as usize];
+                }
+            }
+            let kept = v[c] * (1.0 - share * mask.count_ones() as f32);
+            *out = (kept + share * inflow) * scale;
+        }
+        std::mem::swap(&mut self.values, &mut self.scratch);
+    }
+
+    /// The sum over all cells.
+    pub fn total(&self) -> f64 {
+        self.values.iter().map(|&v| v as f64).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    fn corridor_grid(evaporation_keep: f64, diffusion: f64) -> (PheromoneGrid, Arena) {
+        let mut s = Scenario::corridor();
+        s.pheromone.evaporation_keep = evaporation_keep;
+        s.pheromone.diffusion = diffusion;
+        let arena = Arena::new(&s);
+        (PheromoneGrid::new(&s.pheromone, &arena), arena)
+    }
+
+    #[test]
+    fn diffusion_alone_conserves_the_total() {
+        let (mut g, _) = corridor_grid(1.0, 0.3);
+        // Drops near the side walls, the corner and both sides of a low wall test
+        // that closed neighbours keep their share.
+        for (x, y) in [
+            (0.01, 0.01),
+            (1.0, 0.5),
+            (3.70, 0.5),
+            (3.80, 0.99),
+            (6.47, 0.05),
+            (23.99, 0.99),
+        ] {
+            g.add(x, y, 1000.0);
+        }
+        let before = g.total();
+        for _ in 0..500 {
+            g.diffuse();
+        }
+        assert!(
+            (g.total() - before).abs() < before * 1e-5,
+            "{before} -> {}",
+            g.total()
+        );
+        // It did spread: the dropped cell lost most of its content.
+        assert!(g.sample(1.0, 0.5).centre < 100.0);
+    }
+
+    #[test]
+    fn evaporation_alone_decays_by_the_configured_factor() {
+        let (mut g, _) = corridor_grid(0.9, 0.0);
+        g.add(2.0, 0.5, 100.0);
+        g.add(10.0, 0.2, 50.0);
+        for n in 1..=20 {
+            g.step();
+            let expected = 150.0 * 0.9f64.powi(n);
+            assert!((g.total() - expected).abs() < expected * 1e-5);
+        }
+    }
+
+    #[test]
+    fn wall_cells_never_hold_pheromone_and_walls_stop_the_flow() {
+        let (mut g, arena) = corridor_grid(1.0, 0.5);
+        let wall_x = arena.low_walls_x[0];
+        for _ in 0..2000 {
+            g.add(wall_x - 0.05, 0.5, 10.0);
+            g.add(wall_x + 0.01, 0.5, 10.0); // inside the wall: refused
+            g.step();
+        }
+        let (nx, _) = g.dims();
+        for (c, v) in g.values().iter().enumerate() {
+            if g.walls()[c] {
+                assert_eq!(*v, 0.0, "wall cell {} {} holds {v}", c % nx, c / nx);
+            }
+        }
+        assert!(g.walls().iter().any(|&w| w));
+        assert!(g.sample(wall_x - 0.05, 0.5).centre > 0.0);
+        assert_eq!(
+            g.sample(wall_x + 0.2, 0.5).centre,
+            0.0,
+            "nothing seeps through the wall"
+        );
+    }
+
+    #[test]
+    fn lowest_is_the_minimum_of_the_cell_and_its_open_neighbours() {
+        let (mut g, _) = corridor_grid(1.0, 0.0);
+        g.add(1.0, 0.5, 5.0);
+        g.add(1.07, 0.5, 7.0);
+        let s = g.sample(1.0, 0.5);
+        assert_eq!(s.centre, 5.0);
+        assert_eq!(s.neighbours[0], Some(7.0));
+        assert_eq!(s.lowest(), 0.0);
+        // In the corners the off-floor neighbours are absent, not zero.
+        let corner = g.sample(0.01, 0.01);
+        assert_eq!(corner.neighbours.iter().filter(|n| n.is_none()).count(), 5);
+        let corner = g.sample(23.96, 0.96);
+        assert_eq!(corner.neighbours.iter().filter(|n| n.is_none()).count(), 5);
+    }
+}

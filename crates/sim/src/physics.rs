@@ -1,0 +1,270 @@
+//! The rigid-body engine (rapier3d) behind a narrow interface: the arena as fixed
+//! boxes, each robot as a spherical shell with two motorised wheels, IR ray casts,
+//! and poses out. Nothing else in the crate touches rapier, so another engine
+//! could stand behind the same methods.
+//!
+//! World frame: x east, y north, z up, floor at z = 0.
+
+use rapier3d::prelude::*;
+
+use crate::arena::Arena;
+use crate::scenario::Scenario;
+
+// Collision groups: wheels touch only the fixed world, so a robot's wheels never
+// rub its own shell or another robot's wheels; shells touch everything else.
+const STATIC: Group = Group::GROUP_1;
+const SHELL: Group = Group::GROUP_2;
+const WHEEL: Group = Group::GROUP_3;
+
+fn groups(member: Group, filter: Group) -> InteractionGroups {
+    InteractionGroups::new(member, filter, InteractionTestMode::And)
+}
+
+/// Where a robot is and how it is oriented, as the world (not the robot) knows it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Centre of the shell, metres.
+    pub position: [f64; 3],
+    /// Direction of the robot's forward axis in the floor plane, radians, 0 = east,
+    /// counter-clockwise positive.
+    pub heading: f64,
+    /// Angle between the shell's up axis and the vertical, radians.
+    pub tilt: f64,
+}
+
+/// Which of a robot's two connectors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Connector {
+    /// The active connector at the front, on the pitch actuator.
+    Front,
+    /// The passive connector at the back, on the yaw actuator.
+    Rear,
+}
+
+struct RobotBodies {
+    shell: RigidBodyHandle,
+    motors: [ImpulseJointHandle; 2],
+}
+
+/// The physical state of one trial.
+pub struct Physics {
+    world: PhysicsWorld,
+    robots: Vec<RobotBodies>,
+    substeps: usize,
+    wheel_radius: f32,
+    motor_factor: f32,
+    shell_radius: f32,
+    ir_dirs: Vec<Vec3>,
+    ir_range: f32,
+    connectors: [Vec3; 2],
+    pitch_damping: f32,
+}
+
+impl Physics {
+    /// Builds the arena and places one robot at each start pose `(x, y, heading)`.
+    pub fn new(scenario: &Scenario, arena: &Arena, starts: &[(f64, f64, f64)]) -> Self {
+        let p = &scenario.physics;
+        let r = &scenario.robot;
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vec3::new(0.0, 0.0, -p.gravity as f32);
+        world.integration_parameters.dt = (p.control_step / p.substeps as f64) as f32;
+        world.integration_parameters.num_solver_iterations = p.solver_iterations;
+        world.integration_parameters.length_unit = p.length_unit as f32;
+        // The simplified model adds a "twist" friction per contact that resists a
+        // wheel pivoting on its contact point, and so a robot turning on the spot.
+        world.integration_parameters.friction_model = FrictionModel::Coulomb;
+        world.integration_parameters.num_internal_pgs_iterations = p.pgs_iterations;
+
+        let ground = world.insert_body(RigidBodyBuilder::fixed());
+        let fixed = |b: ColliderBuilder| {
+            b.friction(p.ground_friction as f32)
+                .restitution(p.restitution as f32)
+                .collision_groups(groups(STATIC, SHELL | WHEEL))
+        };
+        let (l, w) = (arena.length as f32, arena.width as f32);
+        let floor = ColliderBuilder::cuboid(l / 2.0 + 1.0, w / 2.0 + 1.0, 0.05)
+            .translation(Vec3::new(l / 2.0, w / 2.0, -0.05));
+        world.insert_collider(fixed(floor), Some(ground));
+        for b in &arena.walls {
+            let half = Vec3::new(
+                (b.x_max - b.x_min) as f32 / 2.0,
+                (b.y_max - b.y_min) as f32 / 2.0,
+                b.height as f32 / 2.0,
+            );
+            let centre = Vec3::new(
+                (b.x_min + b.x_max) as f32 / 2.0,
+                (b.y_min + b.y_max) as f32 / 2.0,
+                half.z,
+            );
+            world.insert_collider(
+                fixed(ColliderBuilder::cuboid(half.x, half.y, half.z).translation(centre)),
+                Some(ground),
+            );
+        }
+
+        let shell_radius = (r.diameter / 2.0) as f32;
+        let wheel_radius = r.wheel_radius as f32;
+        // The axle sits where the shell clears the floor by 2 mm when both wheels
+        // stand on it.
+        let axle_z = wheel_radius - shell_radius - 0.002;
+        let shell_mass = (r.mass - 2.0 * r.wheel_mass) as f32;
+        let com = Vec3::new(
+            r.centre_of_mass[0] as f32,
+            r.centre_of_mass[1] as f32,
+            r.centre_of_mass[2] as f32,
+        );
+        // A thin shell: I = 2/3 m r^2 about its centre.
+        let inertia = 2.0 / 3.0 * shell_mass * shell_radius * shell_radius;
+        let mut robots = Vec::with_capacity(starts.len());
+        for &(x, y, heading) in starts {
+            let centre = Vec3::new(x as f32, y as f32, wheel_radius - axle_z);
+            let rot = Rotation::from_rotation_z(heading as f32);
+            let shell =
+                world.insert_body(RigidBodyBuilder::dynamic().pose(Pose3::from_parts(centre, rot)));
+            let shell_collider = ColliderBuilder::ball(shell_radius)
+                .mass_properties(MassProperties::new(com, shell_mass, Vec3::splat(inertia)))
+                .friction(p.robot_friction as f32)
+                .restitution(p.restitution as f32)
+                .collision_groups(groups(SHELL, STATIC | SHELL));
+            world.insert_collider(shell_collider, Some(shell));
+            let mut motors = [ImpulseJointHandle::invalid(); 2];
+            for (side, motor) in [1.0_f32, -1.0].into_iter().zip(motors.iter_mut()) {
+                let anchor = Vec3::new(0.0, side * r.wheel_track as f32 / 2.0, axle_z);
+                let wheel = world.insert_body(
+                    RigidBodyBuilder::dynamic().pose(Pose3::from_parts(centre + rot * anchor, rot)),
+                );
+                let wheel_collider = ColliderBuilder::ball(wheel_radius)
+                    .mass(r.wheel_mass as f32)
+                    .friction(p.robot_friction as f32)
+                    .restitution(p.restitution as f32)
+                    .collision_groups(groups(WHEEL, STATIC));
+                world.insert_collider(wheel_collider, Some(wheel));
+                let joint = RevoluteJointBuilder::new(Vec3::Y)
+                    .local_anchor1(anchor)
+                    .local_anchor2(Vec3::ZERO)
+                    .contacts_enabled(false)
+                    .motor_velocity(0.0, p.wheel_motor_factor as f32);
+                *motor = world.insert_impulse_joint(shell, wheel, joint);
+            }
+            robots.push(RobotBodies { shell, motors });
+        }
+
+        let ir_dirs = r
+            .ir_angles_deg
+            .iter()
+            .map(|d| {
+                let a = (*d as f32).to_radians();
+                Vec3::new(a.cos(), a.sin(), 0.0)
+            })
+            .collect();
+        let v = |c: [f64; 3]| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32);
+        Self {
+            world,
+            robots,
+            substeps: p.substeps,
+            wheel_radius,
+            motor_factor: p.wheel_motor_factor as f32,
+            shell_radius,
+            ir_dirs,
+            ir_range: r.ir_range as f32,
+            connectors: [v(r.front_connector), v(r.rear_connector)],
+            pitch_damping: p.shell_pitch_damping as f32 * inertia,
+        }
+    }
+
+    /// The number of robots.
+    pub fn robot_count(&self) -> usize {
+        self.robots.len()
+    }
+
+    /// Sets the target rim speeds of robot `i`'s left and right wheels, m/s.
+    pub fn set_wheel_speeds(&mut self, i: usize, left: f64, right: f64) {
+        let robot = &self.robots[i];
+        for (handle, speed) in robot.motors.iter().zip([left, right]) {
+            if let Some(joint) = self.world.impulse_joints.get_mut(*handle, true) {
+                // The wheel turns about the shell's +y (left) axis; positive spin
+                // about it rolls the robot forward.
+                joint.data.set_motor_velocity(
+                    JointAxis::AngX,
+                    speed as f32 / self.wheel_radius,
+                    self.motor_factor,
+                );
+            }
+        }
+    }
+
+    /// Advances the bodies by one control step (all physics sub-steps).
+    pub fn step(&mut self) {
+        for _ in 0..self.substeps {
+            self.damp_pitch();
+            self.world.step();
+        }
+    }
+
+    /// Brakes each shell's rotation about its own axle line: the low-slung shell
+    /// otherwise rocks like an undamped pendulum after every change of speed, where
+    /// a real robot's gearbox and rolling resistance would stop it. Yaw and roll
+    /// stay free, so turns on the spot are not slowed.
+    fn damp_pitch(&mut self) {
+        let c = self.pitch_damping;
+        for robot in &self.robots {
+            let body = &mut self.world.bodies[robot.shell];
+            let axle = *body.rotation() * Vec3::Y;
+            let rate = body.angvel().dot(axle);
+            body.reset_torques(false);
+            body.add_torque(axle * (-c * rate), true);
+        }
+    }
+
+    fn shell(&self, i: usize) -> &RigidBody {
+        &self.world.bodies[self.robots[i].shell]
+    }
+
+    /// Robot `i`'s pose.
+    pub fn pose(&self, i: usize) -> Pose {
+        let body = self.shell(i);
+        let t = body.translation();
+        let rot = *body.rotation();
+        let forward = rot * Vec3::X;
+        let up = rot * Vec3::Z;
+        Pose {
+            position: [t.x as f64, t.y as f64, t.z as f64],
+            heading: (forward.y as f64).atan2(forward.x as f64),
+            tilt: (up.z.clamp(-1.0, 1.0) as f64).acos(),
+        }
+    }
+
+    /// Robot `i`'s speed over the floor, m/s.
+    pub fn speed(&self, i: usize) -> f64 {
+        let v = self.shell(i).linvel();
+        (v.x as f64).hypot(v.y as f64)
+    }
+
+    /// What robot `i`'s IR rays see: per ray, the distance from the shell's surface
+    /// to the first wall or robot within range, or `None`.
+    ///
+    /// The rays are cast level, at the shell centre's height, along the robot's
+    /// heading: the sensors are taken to sit on a level mount, so the shell's
+    /// pendulum sway does not point them at the floor.
+    pub fn ir(&self, i: usize, out: &mut [Option<f64>]) {
+        let body = self.shell(i);
+        let centre = body.translation();
+        let yaw = Rotation::from_rotation_z(self.pose(i).heading as f32);
+        let filter = QueryFilter::default().exclude_rigid_body(self.robots[i].shell);
+        let query = self.world.query_pipeline_with_filter(filter);
+        for (dir, slot) in self.ir_dirs.iter().zip(out.iter_mut()) {
+            let d = yaw * *dir;
+            let ray = Ray::new(centre + d * self.shell_radius, d);
+            *slot = query
+                .cast_ray(&ray, self.ir_range, true)
+                .map(|(_, toi)| toi as f64);
+        }
+    }
+
+    /// World position of one of robot `i`'s connectors.
+    pub fn connector(&self, i: usize, which: Connector) -> [f64; 3] {
+        let local = self.connectors[which as usize];
+        let p = self.shell(i).position().transform_point(local);
+        [p.x as f64, p.y as f64, p.z as f64]
+    }
+}

@@ -1,0 +1,86 @@
+//! What a trial shows and leaves behind for later: snapshot images now, replays
+//! later. Recorders only read the world.
+
+pub mod snapshot;
+
+use crate::World;
+use crate::arena::BoxKind;
+use snapshot::{HeatMap, RenderError, RobotMark, SnapshotScene, WallBox, WallKind};
+
+/// The snapshot of `world` as it is now: the whole arena, pheromones and robots.
+pub fn scene(world: &World) -> SnapshotScene {
+    let arena = world.arena();
+    let walls = arena
+        .walls
+        .iter()
+        .map(|w| WallBox {
+            x_min: w.x_min as f32,
+            x_max: w.x_max as f32,
+            y_min: w.y_min as f32,
+            y_max: w.y_max as f32,
+            height: w.height as f32,
+            kind: match w.kind {
+                BoxKind::Side => WallKind::Side,
+                BoxKind::Low => WallKind::Low,
+                BoxKind::High => WallKind::High,
+            },
+        })
+        .collect();
+    let radius = (world.scenario().robot.diameter / 2.0) as f32;
+    let robots = world
+        .robots()
+        .iter()
+        .map(|r| RobotMark {
+            x: r.pose.position[0] as f32,
+            y: r.pose.position[1] as f32,
+            z: r.pose.position[2] as f32,
+            heading: r.pose.heading as f32,
+            radius,
+            state: r.state.number(),
+            impatience: None,
+            head: false,
+            linked_to: None,
+        })
+        .collect();
+    let grid = world.pheromone();
+    let (nx, ny) = grid.dims();
+    let pheromone = HeatMap {
+        nx,
+        ny,
+        cell: grid.cell() as f32,
+        origin_x: 0.0,
+        origin_y: 0.0,
+        values: grid.values().to_vec(),
+        wall: grid.walls().to_vec(),
+        // The paper's explored-area level (about 600) sits in the upper half of the scale.
+        full_scale: 1000.0,
+    };
+    let visited = &world.metrics().visited_at;
+    let checkpoints = arena
+        .checkpoints
+        .iter()
+        .zip(visited)
+        .map(|(c, v)| (c.0 as f32, c.1 as f32, v.is_some()))
+        .collect();
+    SnapshotScene {
+        title: format!(
+            "{}  seed {}  t = {:.1} s",
+            world.scenario().name,
+            world.seed(),
+            world.time()
+        ),
+        arena_length: arena.length as f32,
+        arena_width: arena.width as f32,
+        view_x: (0.0, arena.length as f32),
+        walls,
+        robots,
+        pheromone: Some(pheromone),
+        checkpoints,
+        cleared_x: arena.cleared_x.map(|x| x as f32),
+    }
+}
+
+/// The snapshot of `world` as a PNG `width_px` wide.
+pub fn snapshot_png(world: &World, width_px: u32) -> Result<Vec<u8>, RenderError> {
+    snapshot::render_png(&scene(world), width_px)
+}

@@ -1,0 +1,306 @@
+//! The immutable description of one experiment: arena, robots, physics, pheromones,
+//! radio, checkpoints, controller and trial length.
+//!
+//! A [`Scenario`] is read from TOML, checked by [`Scenario::validate`], and then
+//! shared read-only by every [`crate::World`] built from it, as MuJoCo shares an
+//! `mjModel` between its `mjData`s. Every number the paper leaves open lives here,
+//! never in code; the built-in `corridor` scenario documents each choice beside it.
+
+mod validate;
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+pub use validate::ScenarioError;
+
+/// The default scenario, the paper's 24 m corridor, built into the binary.
+pub const CORRIDOR_TOML: &str = include_str!("../../../../scenarios/corridor.toml");
+
+/// One complete experiment description.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// A short name, shown in summaries and snapshot titles.
+    pub name: String,
+    /// Seed of a trial unless the command line gives another.
+    pub seed: u64,
+    /// Simulated seconds of one trial.
+    pub trial_seconds: f64,
+    /// Which brain drives the robots.
+    pub controller: ControllerKind,
+    /// Floor, side walls and obstacles.
+    pub arena: ArenaSpec,
+    /// Where the robots start and how many there are.
+    pub start: StartSpec,
+    /// Body, wheels, sensors and connectors of every robot.
+    pub robot: RobotSpec,
+    /// Rigid-body engine settings.
+    pub physics: PhysicsSpec,
+    /// The stigmergic grid (§3.1).
+    pub pheromone: PheromoneSpec,
+    /// Robot-to-robot radio (§3.3).
+    pub radio: RadioSpec,
+    /// The grid of points whose visits Equation 2 counts.
+    pub checkpoints: CheckpointSpec,
+    /// Parameters of the three-layer swarm brain (§3.1).
+    pub swarm: SwarmSpec,
+}
+
+/// The controllers a scenario or `--controller` can choose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// Pheromone-based swarming only (§3.1).
+    Swarm,
+}
+
+impl std::str::FromStr for ControllerKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "swarm" => Ok(Self::Swarm),
+            other => Err(format!("unknown controller `{other}` (known: swarm)")),
+        }
+    }
+}
+
+impl std::fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Swarm => "swarm",
+        })
+    }
+}
+
+/// The corridor: a floor of `length` x `width` metres from (0, 0), east = +x.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArenaSpec {
+    /// Extent along x (east), metres.
+    pub length: f64,
+    /// Extent along y (north), metres.
+    pub width: f64,
+    /// Height of the walls that enclose the arena, metres.
+    pub side_wall_height: f64,
+    /// Thickness of the enclosing walls, metres (they stand outside the floor).
+    pub side_wall_thickness: f64,
+    /// Obstacles across the corridor, west to east.
+    #[serde(default)]
+    pub walls: Vec<WallSpec>,
+}
+
+/// Whether a wall is meant to stop single robots only or everything.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WallKind {
+    /// Too high for one robot, low enough for a Snakebot.
+    Low,
+    /// Too high for anything; only its gaps let single robots through.
+    High,
+}
+
+/// A wall across the corridor at one x, optionally with gaps.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// Low or high.
+    pub kind: WallKind,
+    /// x of the wall's centre plane, metres.
+    pub x: f64,
+    /// Extent along x, metres.
+    pub thickness: f64,
+    /// Height above the floor, metres.
+    pub height: f64,
+    /// The y range the wall spans, metres; the whole width when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub span: Option<[f64; 2]>,
+    /// Openings in the wall as y ranges, metres.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gaps: Vec<[f64; 2]>,
+}
+
+/// The rectangle the robots start in.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartSpec {
+    /// Number of robots.
+    pub robots: usize,
+    /// West and east edges of the start area, metres.
+    pub x: [f64; 2],
+    /// South and north edges of the start area, metres.
+    pub y: [f64; 2],
+    /// Least distance between two robots' centres at the start, metres.
+    pub spacing: f64,
+}
+
+/// One robot's body, drive, sensors and connectors. Body frame: +x forward,
+/// +y left, +z up, origin at the centre of the spherical shell.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Diameter of the spherical shell, metres.
+    pub diameter: f64,
+    /// Mass of the whole robot, wheels included, kg.
+    pub mass: f64,
+    /// Centre of mass of the shell in the body frame, metres.
+    pub centre_of_mass: [f64; 3],
+    /// Radius of each drive wheel, metres.
+    pub wheel_radius: f64,
+    /// Distance between the two wheels' centres, metres.
+    pub wheel_track: f64,
+    /// Mass of each wheel, kg (part of `mass`).
+    pub wheel_mass: f64,
+    /// Fastest wheel rim speed, m/s.
+    pub max_speed: f64,
+    /// Directions of the IR rays in the horizontal plane, degrees, 0 = ahead, left positive.
+    pub ir_angles_deg: Vec<f64>,
+    /// How far an IR ray sees, measured from the shell's surface, metres.
+    pub ir_range: f64,
+    /// The active (front) connector's position in the body frame, metres.
+    pub front_connector: [f64; 3],
+    /// The passive (rear) connector's position in the body frame, metres.
+    pub rear_connector: [f64; 3],
+}
+
+/// Settings of the rigid-body engine.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsSpec {
+    /// One control step, seconds (the paper's basicTimeStep, 32 ms).
+    pub control_step: f64,
+    /// Physics steps inside one control step.
+    pub substeps: usize,
+    /// Constraint-solver iterations per physics step (rapier's TGS sub-steps).
+    pub solver_iterations: usize,
+    /// Gauss-Seidel sweeps inside each solver iteration.
+    pub pgs_iterations: usize,
+    /// Downward acceleration, m/s^2.
+    pub gravity: f64,
+    /// Coulomb friction of floor and walls.
+    pub ground_friction: f64,
+    /// Coulomb friction of the robots' shells and wheels.
+    pub robot_friction: f64,
+    /// Restitution ("bounce") of every contact.
+    pub restitution: f64,
+    /// How hard a wheel motor pulls toward its target speed (rapier's velocity-motor factor).
+    pub wheel_motor_factor: f64,
+    /// Damping of the shell's rotation about its axle, 1/s (torque per unit pitch
+    /// rate, divided by the shell's inertia): the gearbox and rolling resistance that
+    /// stop the low-slung shell rocking like a pendulum after every change of speed.
+    pub shell_pitch_damping: f64,
+    /// The engine's length unit, metres: the size of a typical object.
+    pub length_unit: f64,
+}
+
+/// The stigmergic grid of §3.1.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PheromoneSpec {
+    /// Side of one square cell, metres (a robot's size).
+    pub cell: f64,
+    /// What one robot adds to the cell under it every control step.
+    pub deposit: f64,
+    /// Fraction of each cell's content kept every control step (the rest evaporates).
+    pub evaporation_keep: f64,
+    /// Fraction of each cell's content spread evenly to its 8 neighbours every control step.
+    pub diffusion: f64,
+}
+
+/// The robots' radio.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadioSpec {
+    /// Greatest distance a message travels, metres.
+    pub range: f64,
+    /// Probability that one message is lost.
+    pub loss: f64,
+}
+
+/// Checkpoints of Equation 2.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckpointSpec {
+    /// Distance between neighbouring checkpoints, metres.
+    pub spacing: f64,
+    /// A checkpoint is visited once a robot's centre comes this close, metres.
+    pub radius: f64,
+}
+
+/// The swarm brain's parameters (§3.1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwarmSpec {
+    /// An IR reading closer than this triggers wall avoidance, metres.
+    pub avoid_distance: f64,
+    /// How long the robot keeps turning away after the obstacle is gone, seconds.
+    pub avoid_hold: f64,
+    /// Cruising speed as a fraction of `robot.max_speed`.
+    pub cruise: f64,
+    /// Pheromone following acts when the lowest neighbour is at least this much
+    /// below the robot's own cell (relative difference).
+    pub follow_contrast: f64,
+    /// Turn gain of pheromone following: wheel-speed difference per radian of bearing,
+    /// as a fraction of cruising speed.
+    pub follow_gain: f64,
+    /// Mean time between new random headings of the random walk, seconds.
+    pub walk_turn_interval: f64,
+    /// Largest turn rate the random walk picks, as a fraction of cruising speed.
+    pub walk_turn_max: f64,
+}
+
+impl Scenario {
+    /// The built-in corridor scenario of the paper.
+    pub fn corridor() -> Self {
+        // The built-in file is part of the binary and covered by tests, so a
+        // failure here is a bug of ours, not bad user input.
+        Self::from_toml_str(CORRIDOR_TOML, "corridor (built in)")
+            .expect("built-in corridor is valid")
+    }
+
+    /// Names of the built-in scenarios.
+    pub const BUILT_IN: &[&str] = &["corridor"];
+
+    /// A built-in scenario by name.
+    pub fn built_in(name: &str) -> Option<Self> {
+        (name == "corridor").then(Self::corridor)
+    }
+
+    /// Parses and validates a scenario; `origin` names the source in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let scenario: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: origin.to_owned(),
+            message: e.to_string(),
+        })?;
+        scenario.validate().map_err(|e| e.in_file(origin))?;
+        Ok(scenario)
+    }
+
+    /// Reads, parses and validates a scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            file: origin.clone(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text, &origin)
+    }
+
+    /// A built-in name or a file path, as the command line takes them.
+    pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
+        match Self::built_in(name_or_path) {
+            Some(s) => Ok(s),
+            None => Self::from_file(Path::new(name_or_path)),
+        }
+    }
+
+    /// The scenario as TOML, every value resolved, to start a new one from.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a scenario always serialises")
+    }
+
+    /// The number of control steps in one trial of `seconds` simulated seconds.
+    pub fn steps_for(&self, seconds: f64) -> u64 {
+        (seconds / self.physics.control_step).round() as u64
+    }
+}

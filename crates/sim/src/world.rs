@@ -1,0 +1,224 @@
+//! The mutable state of one trial and its [`World::step`].
+
+use std::sync::Arc;
+
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::arena::Arena;
+use crate::metrics::{Metrics, Outcome};
+use crate::pheromone::PheromoneGrid;
+use crate::physics::{Physics, Pose};
+use crate::robot::swarm::SwarmParams;
+use crate::robot::{Brain, Perception, State, SwarmBrain};
+use crate::scenario::{ControllerKind, Scenario};
+use crate::seed;
+
+/// One robot as an observer sees it after a step.
+#[derive(Clone, Copy, Debug)]
+pub struct RobotView {
+    /// Where it is.
+    pub pose: Pose,
+    /// Its behaviour state.
+    pub state: State,
+}
+
+/// Everything that changes during a trial. Built from a shared, immutable
+/// [`Scenario`] and a seed; advanced one control step at a time.
+pub struct World {
+    scenario: Arc<Scenario>,
+    arena: Arena,
+    seed: u64,
+    physics: Physics,
+    pheromone: PheromoneGrid,
+    brains: Vec<Box<dyn Brain>>,
+    robots: Vec<RobotView>,
+    ir: Vec<Option<f64>>,
+    steps: u64,
+    metrics: Metrics,
+}
+
+impl World {
+    /// A trial at time 0 with the scenario's controller.
+    pub fn new(scenario: Arc<Scenario>, seed: u64) -> Self {
+        let controller = scenario.controller;
+        Self::with_controller(scenario, seed, controller)
+    }
+
+    /// A trial at time 0 whose robots all run `controller`.
+    pub fn with_controller(scenario: Arc<Scenario>, seed: u64, controller: ControllerKind) -> Self {
+        let arena = Arena::new(&scenario);
+        let starts = start_poses(&scenario, seed);
+        let physics = Physics::new(&scenario, &arena, &starts);
+        let pheromone = PheromoneGrid::new(&scenario.pheromone, &arena);
+        let n = starts.len();
+        let brains = (0..n)
+            .map(|i| -> Box<dyn Brain> {
+                let brain_seed = seed::derive(seed, seed::stream::BRAIN + i as u64);
+                match controller {
+                    ControllerKind::Swarm => Box::new(SwarmBrain::new(
+                        SwarmParams::from_scenario(&scenario),
+                        brain_seed,
+                    )),
+                }
+            })
+            .collect();
+        let metrics = Metrics::new(&arena, scenario.checkpoints.radius, n);
+        let mut world = Self {
+            ir: vec![None; scenario.robot.ir_angles_deg.len()],
+            scenario,
+            arena,
+            seed,
+            physics,
+            pheromone,
+            brains,
+            robots: Vec::with_capacity(n),
+            steps: 0,
+            metrics,
+        };
+        world.observe();
+        world
+    }
+
+    /// The scenario this trial runs.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The arena's geometry.
+    pub fn arena(&self) -> &Arena {
+        &self.arena
+    }
+
+    /// The trial's seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Simulated seconds since the start.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.scenario.physics.control_step
+    }
+
+    /// Control steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Every robot as of the last step.
+    pub fn robots(&self) -> &[RobotView] {
+        &self.robots
+    }
+
+    /// The pheromone field.
+    pub fn pheromone(&self) -> &PheromoneGrid {
+        &self.pheromone
+    }
+
+    /// The trial's running tallies.
+    pub fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+
+    /// Advances the trial by one control step: every brain senses and acts, the
+    /// bodies move, the robots mark the floor, the medium diffuses and evaporates,
+    /// and the observers look.
+    pub fn step(&mut self) {
+        let time = self.time();
+        for i in 0..self.brains.len() {
+            self.physics.ir(i, &mut self.ir);
+            let pose = self.robots[i].pose;
+            let perception = Perception {
+                time,
+                ir: &self.ir,
+                heading: pose.heading,
+                pheromone: self.pheromone.sample(pose.position[0], pose.position[1]),
+            };
+            let act = self.brains[i].step(&perception);
+            self.physics.set_wheel_speeds(i, act.left, act.right);
+        }
+        self.physics.step();
+        self.steps += 1;
+        for i in 0..self.physics.robot_count() {
+            let [x, y, _] = self.physics.pose(i).position;
+            self.pheromone.deposit_at(x, y);
+        }
+        self.pheromone.step();
+        self.observe();
+    }
+
+    /// Steps until `seconds` of simulated time have passed since the start, calling
+    /// `progress` with the time every simulated second.
+    pub fn run_until(&mut self, seconds: f64, mut progress: impl FnMut(f64)) {
+        let end = self.scenario.steps_for(seconds);
+        let per_second = self.scenario.steps_for(1.0).max(1);
+        while self.steps < end {
+            self.step();
+            if self.steps.is_multiple_of(per_second) {
+                progress(self.time());
+            }
+        }
+    }
+
+    fn observe(&mut self) {
+        self.robots.clear();
+        let time = self.time();
+        for i in 0..self.physics.robot_count() {
+            let pose = self.physics.pose(i);
+            self.robots.push(RobotView {
+                pose,
+                state: self.brains[i].state(),
+            });
+            self.metrics.observe(time, i, pose.position);
+        }
+    }
+
+    /// The trial's outcome so far.
+    pub fn outcome(&self) -> Outcome {
+        let m = &self.metrics;
+        Outcome {
+            scenario: self.scenario.name.clone(),
+            seed: self.seed,
+            controller: self.scenario.controller.to_string(),
+            simulated_s: self.time(),
+            robots: self.robots.len(),
+            checkpoints_visited: m.checkpoints_visited(),
+            checkpoints_total: self.arena.checkpoints.len(),
+            robots_cleared: m.robots_cleared(),
+            first_cleared_s: m.first_cleared(),
+            fitness: m.fitness(),
+            max_x: m.max_x,
+            robots_escaped: m.escaped.iter().filter(|e| **e).count(),
+        }
+    }
+}
+
+/// Start poses `(x, y, heading)`: a random choice of the start area's grid points,
+/// each robot facing a random way.
+fn start_poses(s: &Scenario, seed: u64) -> Vec<(f64, f64, f64)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed::derive(seed, seed::stream::START));
+    let st = &s.start;
+    let radius = s.robot.diameter / 2.0;
+    let axis = |lo: f64, hi: f64| {
+        let n = ((hi - lo - 2.0 * radius) / st.spacing).floor() as usize + 1;
+        // Centre the grid in the area.
+        let first = lo + radius + (hi - lo - 2.0 * radius - (n - 1) as f64 * st.spacing) / 2.0;
+        (0..n).map(move |k| first + k as f64 * st.spacing)
+    };
+    let mut points: Vec<(f64, f64)> = axis(st.y[0], st.y[1])
+        .flat_map(|y| axis(st.x[0], st.x[1]).map(move |x| (x, y)))
+        .collect();
+    points.shuffle(&mut rng);
+    points
+        .into_iter()
+        .take(st.robots)
+        .map(|(x, y)| {
+            (
+                x,
+                y,
+                rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            )
+        })
+        .collect()
+}
