@@ -2,6 +2,7 @@
 
 mod bench;
 mod calibrate;
+mod gp;
 mod output;
 mod run;
 
@@ -29,6 +30,9 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Measure the pheromone levels robots sense, to tune the pheromone parameters.
     Calibrate(calibrate::CalibrateArgs),
+    /// The genetic programming engine on standard problems.
+    #[command(subcommand)]
+    Gp(gp::GpCommand),
 }
 
 #[derive(Subcommand)]
@@ -48,7 +52,13 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::run(args),
         Command::Scenario(ScenarioCommand::Show { scenario }) => {
-            output::load_scenario(&scenario).map(|s| print!("{}", s.to_toml()))
+            // The built-in file already holds every value, with the reasons beside them.
+            if scenario == "corridor" {
+                print!("{}", snakeswarm_sim::scenario::CORRIDOR_TOML);
+                Ok(())
+            } else {
+                output::load_scenario(&scenario).map(|s| print!("{}", s.to_toml()))
+            }
         }
         Command::Scenario(ScenarioCommand::List) => {
             snakeswarm_sim::Scenario::BUILT_IN
@@ -58,6 +68,7 @@ fn main() -> ExitCode {
         }
         Command::Bench(args) => bench::bench(args),
         Command::Calibrate(args) => calibrate::calibrate(args),
+        Command::Gp(command) => gp::gp(command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

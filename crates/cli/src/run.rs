@@ -34,6 +34,9 @@ pub struct RunArgs {
     /// e.g. 10,78,260.
     #[arg(long, value_delimiter = ',')]
     snapshots: Vec<f64>,
+    /// The x range, metres, that snapshots show, e.g. 0,8 (default: the whole arena).
+    #[arg(long, value_delimiter = ',', value_name = "X0,X1")]
+    view: Option<Vec<f64>>,
     /// Print the summary as one JSON object on standard output, and nothing else.
     #[arg(long)]
     json: bool,
@@ -66,6 +69,11 @@ pub fn run(args: RunArgs) -> Result<()> {
     {
         bail!("--snapshots: {t} s is not within the run's 0 to {seconds} s");
     }
+    if let Some(v) = &args.view
+        && (v.len() != 2 || v[0].partial_cmp(&v[1]) != Some(std::cmp::Ordering::Less))
+    {
+        bail!("--view takes the west and east ends of the view, X0,X1 with X0 < X1");
+    }
     if !snapshots.is_empty() && args.out.is_none() {
         bail!("--snapshots needs --out DIR to write the images into");
     }
@@ -84,7 +92,11 @@ pub fn run(args: RunArgs) -> Result<()> {
                 break;
             }
             if let Some(dir) = &args.out {
-                let png = snakeswarm_sim::record::snapshot_png(world, 2400)?;
+                let mut scene = snakeswarm_sim::record::scene(world);
+                if let Some(v) = &args.view {
+                    scene.view_x = (v[0] as f32, v[1] as f32);
+                }
+                let png = snakeswarm_sim::record::snapshot::render_png(&scene, 2400)?;
                 write_atomic(&dir.join(format!("snapshot_{:07.1}s.png", t)), &png)?;
             }
             pending.next();

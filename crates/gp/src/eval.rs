@@ -73,6 +73,10 @@ pub enum EvalError {
     Foreign,
 }
 
+/// One instruction. `Xv`/`Xc` are fused forms for the common case where a
+/// function's first child is a variable or constant: the operand is read
+/// directly instead of being stored to the stack first, which removes about
+/// a third of the dispatches on typical trees.
 #[derive(Clone, Copy, Debug)]
 enum Op {
     Load { dst: u16, input: u16 },
@@ -81,6 +85,14 @@ enum Op {
     Sub { dst: u16 },
     Mul { dst: u16 },
     Div { dst: u16 },
+    AddV { dst: u16, input: u16 },
+    SubV { dst: u16, input: u16 },
+    MulV { dst: u16, input: u16 },
+    DivV { dst: u16, input: u16 },
+    AddC { dst: u16, value: f64 },
+    SubC { dst: u16, value: f64 },
+    MulC { dst: u16, value: f64 },
+    DivC { dst: u16, value: f64 },
 }
 
 /// A tree compiled for fast arithmetic evaluation.
@@ -93,6 +105,7 @@ pub struct Program {
     ops: Vec<Op>,
     slots: usize,
     inputs: usize,
+    nodes: usize,
 }
 
 /// Rows per block in [`Program::eval_batch`]; a power of two that keeps a
@@ -100,7 +113,7 @@ pub struct Program {
 const LANES: usize = 32;
 
 /// Stack slots kept on the machine stack; deeper programs use a heap buffer.
-const INLINE_SLOTS: usize = 64;
+const INLINE_SLOTS: usize = 32;
 
 impl Program {
     /// Compiles `tree`, whose functions must be the arithmetic ones.
@@ -167,12 +180,34 @@ impl Program {
                     // Operands sit at height-1 (first child) and height-2;
                     // the result overwrites height-2.
                     let dst = (height - 2) as u16;
-                    ops.push(match code {
-                        Code::Add => Op::Add { dst },
-                        Code::Sub => Op::Sub { dst },
-                        Code::Mul => Op::Mul { dst },
-                        Code::Div => Op::Div { dst },
-                    });
+                    // The first child is the op just emitted; fuse it if a leaf.
+                    let fused = match ops.last() {
+                        Some(&Op::Load { input, .. }) => Some(match code {
+                            Code::Add => Op::AddV { dst, input },
+                            Code::Sub => Op::SubV { dst, input },
+                            Code::Mul => Op::MulV { dst, input },
+                            Code::Div => Op::DivV { dst, input },
+                        }),
+                        Some(&Op::Const { value, .. }) => Some(match code {
+                            Code::Add => Op::AddC { dst, value },
+                            Code::Sub => Op::SubC { dst, value },
+                            Code::Mul => Op::MulC { dst, value },
+                            Code::Div => Op::DivC { dst, value },
+                        }),
+                        _ => None,
+                    };
+                    match fused {
+                        Some(op) => {
+                            ops.pop();
+                            ops.push(op);
+                        }
+                        None => ops.push(match code {
+                            Code::Add => Op::Add { dst },
+                            Code::Sub => Op::Sub { dst },
+                            Code::Mul => Op::Mul { dst },
+                            Code::Div => Op::Div { dst },
+                        }),
+                    }
                     height -= 1;
                 }
             }
@@ -182,17 +217,18 @@ impl Program {
             ops,
             slots,
             inputs: primitives.input_len(),
+            nodes: tree.len(),
         })
     }
 
-    /// Number of instructions (equal to the tree's node count).
+    /// Number of tree nodes compiled (fused instructions count their leaf).
     pub fn len(&self) -> usize {
-        self.ops.len()
+        self.nodes
     }
 
     /// Always false for a compiled tree. Present for API symmetry.
     pub fn is_empty(&self) -> bool {
-        self.ops.is_empty()
+        self.nodes == 0
     }
 
     /// Number of inputs an evaluation must bind.
@@ -222,6 +258,18 @@ impl Program {
                     let d = dst as usize;
                     s[d] = protected_div(s[d + 1], s[d]);
                 }
+                Op::AddV { dst, input } => s[dst as usize] += inputs[input as usize],
+                Op::SubV { dst, input } => {
+                    s[dst as usize] = inputs[input as usize] - s[dst as usize];
+                }
+                Op::MulV { dst, input } => s[dst as usize] *= inputs[input as usize],
+                Op::DivV { dst, input } => {
+                    s[dst as usize] = protected_div(inputs[input as usize], s[dst as usize]);
+                }
+                Op::AddC { dst, value } => s[dst as usize] += value,
+                Op::SubC { dst, value } => s[dst as usize] = value - s[dst as usize],
+                Op::MulC { dst, value } => s[dst as usize] *= value,
+                Op::DivC { dst, value } => s[dst as usize] = protected_div(value, s[dst as usize]),
             }
         }
         finite(s[0])
@@ -290,12 +338,53 @@ impl Program {
                             d[k] = protected_div(a[k], d[k]);
                         }
                     }
+                    Op::AddV { dst, input }
+                    | Op::SubV { dst, input }
+                    | Op::MulV { dst, input }
+                    | Op::DivV { dst, input } => {
+                        let mut a = [0.0f64; LANES];
+                        a[..len].copy_from_slice(&columns[input as usize][start..start + len]);
+                        lanes(op, &mut stack[dst as usize], &a);
+                    }
+                    Op::AddC { dst, value }
+                    | Op::SubC { dst, value }
+                    | Op::MulC { dst, value }
+                    | Op::DivC { dst, value } => {
+                        lanes(op, &mut stack[dst as usize], &[value; LANES]);
+                    }
                 }
             }
             for (o, v) in out[start..start + len].iter_mut().zip(&stack[0][..len]) {
                 *o = finite(*v);
             }
             start += len;
+        }
+    }
+}
+
+/// Applies a fused instruction across a block: `d = a op d`.
+#[inline(always)]
+fn lanes(op: &Op, d: &mut [f64; LANES], a: &[f64; LANES]) {
+    match op {
+        Op::AddV { .. } | Op::AddC { .. } => {
+            for k in 0..LANES {
+                d[k] += a[k];
+            }
+        }
+        Op::SubV { .. } | Op::SubC { .. } => {
+            for k in 0..LANES {
+                d[k] = a[k] - d[k];
+            }
+        }
+        Op::MulV { .. } | Op::MulC { .. } => {
+            for k in 0..LANES {
+                d[k] *= a[k];
+            }
+        }
+        _ => {
+            for k in 0..LANES {
+                d[k] = protected_div(a[k], d[k]);
+            }
         }
     }
 }

@@ -11,7 +11,7 @@
 //! from one ChaCha8 generator held in the run state, on the calling thread.
 //!
 //! Each individual is then evaluated `repeats` times with seeds from
-//! [`eval_seed`](crate::seed::eval_seed)`(seed, generation, index, repeat)`,
+//! [`crate::seed::eval_seed`]`(seed, generation, index, repeat)`,
 //! and the mean taken. With `cache` on (for deterministic fitness), a genome
 //! identical to one of the previous generation (elites, copies) reuses that
 //! evaluation, and duplicates within a generation are evaluated once, under
@@ -631,7 +631,8 @@ impl Run {
             let e = match s {
                 Source::Known(e) => e,
                 Source::SameAs(j) => evals[j].clone(),
-                Source::Jobs(k) => Evaluation::mean(&results[k..k + cfg.repeats]),
+                // Sanitised again in case a custom evaluator did not.
+                Source::Jobs(k) => Evaluation::mean(&results[k..k + cfg.repeats]).sanitized(),
             };
             evals.push(e);
         }

@@ -93,7 +93,7 @@ pub fn ramped_half_and_half<R: Rng + ?Sized>(
     let mut out = Vec::with_capacity(count);
     for i in 0..count {
         let mut depth = min_depth + i % span;
-        let method = if (i / span) % 2 == 0 {
+        let method = if (i / span).is_multiple_of(2) {
             Method::Full
         } else {
             Method::Grow

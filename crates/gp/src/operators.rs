@@ -15,6 +15,7 @@ use crate::tree::{Genome, Limits, Node, Tree};
 
 /// Parameters of the variation operators.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct OperatorConfig {
     /// Depth and size bounds on every tree.
     pub limits: Limits,
@@ -219,6 +220,7 @@ pub fn constant_mutation<R: Rng + ?Sized>(
 
 /// Relative weights of the three mutation operators when an individual is mutated.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct MutationWeights {
     /// Weight of [`subtree_mutation`].
     pub subtree: f64,

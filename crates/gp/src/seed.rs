@@ -28,5 +28,5 @@ pub fn eval_seed(run_seed: u64, generation: u64, index: u64, repeat: u64) -> u64
 /// A seed for independent run number `run` of a batch started from `seed`
 /// (used by the benchmarks so each run differs but the batch is reproducible).
 pub fn run_seed(seed: u64, run: u64) -> u64 {
-    splitmix64(splitmix64(seed ^ 0x5EED_0F_5EED) ^ run)
+    splitmix64(splitmix64(seed ^ 0x005E_ED0F_5EED) ^ run)
 }

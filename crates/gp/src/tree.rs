@@ -80,6 +80,7 @@ impl Hash for Node {
 
 /// Size and depth bounds every tree produced by the operators respects.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Limits {
     /// Maximum depth of each tree (edges from root to deepest leaf).
     pub max_depth: usize,
@@ -196,6 +197,11 @@ impl Tree {
         subtree_end(&self.nodes, start)
     }
 
+    /// For every node, one past the end of its subtree (see [`subtree_ends`]).
+    pub fn subtree_ends(&self) -> Vec<usize> {
+        subtree_ends(&self.nodes)
+    }
+
     /// Depth of the whole tree (a lone leaf is 0).
     pub fn depth(&self) -> usize {
         depth_of(&self.nodes)
@@ -280,8 +286,42 @@ pub fn subtree_end(nodes: &[Node], start: usize) -> usize {
 
 /// Depth of a complete prefix array.
 pub fn depth_of(nodes: &[Node]) -> usize {
+    // Forward scan keeping (depth, children still to start) for each open
+    // function; the stack is never deeper than the tree, so ordinary trees
+    // fit the fixed array and the scan allocates nothing.
+    const INLINE: usize = 48;
+    let mut stack = [(0u32, 0u32); INLINE];
+    let mut top = 0usize;
+    let mut max = 0u32;
+    for n in nodes {
+        let d = if top == 0 {
+            0
+        } else {
+            let parent = &mut stack[top - 1];
+            let d = parent.0 + 1;
+            parent.1 -= 1;
+            if parent.1 == 0 {
+                top -= 1;
+            }
+            d
+        };
+        max = max.max(d);
+        let a = n.arity();
+        if a > 0 {
+            if top == INLINE {
+                return depth_of_deep(nodes);
+            }
+            stack[top] = (d, a as u32);
+            top += 1;
+        }
+    }
+    max as usize
+}
+
+/// [`depth_of`] for trees deeper than its fixed stack.
+fn depth_of_deep(nodes: &[Node]) -> usize {
     // Reverse scan: each function's depth is one more than its deepest child.
-    let mut stack: Vec<usize> = Vec::with_capacity(32);
+    let mut stack: Vec<usize> = Vec::with_capacity(64);
     for n in nodes.iter().rev() {
         let a = n.arity();
         if a == 0 {
@@ -297,11 +337,31 @@ pub fn depth_of(nodes: &[Node]) -> usize {
     stack.pop().unwrap_or(0)
 }
 
+/// For every node, one past the end of its subtree, in O(n).
+pub fn subtree_ends(nodes: &[Node]) -> Vec<usize> {
+    let mut ends = vec![0usize; nodes.len()];
+    for i in (0..nodes.len()).rev() {
+        // Children start at i + 1 and follow one another.
+        let mut j = i + 1;
+        for _ in 0..nodes[i].arity() {
+            j = ends[j];
+        }
+        ends[i] = j;
+    }
+    ends
+}
+
 /// A genome: one tree per configured tree name, in configuration order.
-#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Genome {
     /// The trees, indexed like the run's `tree_names`.
     pub trees: Vec<Tree>,
+}
+
+impl Hash for Genome {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        state.write_u64(self.hash64());
+    }
 }
 
 impl Genome {
@@ -322,17 +382,20 @@ impl Genome {
 
     /// A stable 64-bit hash of the genome's content (independent of Rust
     /// version and process, unlike `std`'s hasher), used to key the cache.
+    /// One multiply per node keeps it cheap next to a fitness evaluation;
+    /// equal hashes are always confirmed by comparing genomes.
     pub fn hash64(&self) -> u64 {
+        const K: u64 = 0x9E37_79B9_7F4A_7C15;
         let mut h = 0x243F_6A88_85A3_08D3u64;
         for t in &self.trees {
-            h = crate::seed::splitmix64(h ^ t.len() as u64);
+            h = (h.rotate_left(5) ^ t.len() as u64).wrapping_mul(K);
             for n in t.nodes() {
                 let (a, b, c) = n.key();
-                h = crate::seed::splitmix64(h ^ ((a as u64) << 56 | (b as u64) << 8));
-                h = crate::seed::splitmix64(h ^ c);
+                let k = ((a as u64) << 56 | (b as u64) << 8) ^ c.rotate_left(17);
+                h = (h.rotate_left(5) ^ k).wrapping_mul(K);
             }
         }
-        h
+        crate::seed::splitmix64(h)
     }
 
     /// Checks every tree against the primitive set and limits.
@@ -340,5 +403,53 @@ impl Genome {
         self.trees
             .iter()
             .try_for_each(|t| t.validate(primitives, limits))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn chain(depth: usize) -> Vec<Node> {
+        let mut v = vec![Node::Func { id: 0, arity: 1 }; depth];
+        v.push(Node::Var(0));
+        v
+    }
+
+    #[test]
+    fn depth_agrees_with_node_depths_deep_and_shallow() {
+        for d in [0, 1, 5, 47, 48, 49, 200] {
+            let t = Tree::from_nodes(chain(d)).unwrap();
+            assert_eq!(t.depth(), d);
+            assert_eq!(depth_of_deep(t.nodes()), d);
+            assert_eq!(t.node_depths().into_iter().max().unwrap(), d);
+        }
+        // A wide binary tree: add(add(x, x), x) nested.
+        let mut v = Vec::new();
+        for _ in 0..60 {
+            v.push(Node::Func { id: 1, arity: 2 });
+            v.push(Node::Var(1));
+        }
+        v.push(Node::Var(0));
+        let t = Tree::from_nodes(v).unwrap();
+        assert_eq!(t.depth(), 60);
+        assert_eq!(depth_of_deep(t.nodes()), 60);
+        let ends = t.subtree_ends();
+        for (i, e) in ends.iter().enumerate() {
+            assert_eq!(*e, t.subtree_end(i));
+        }
+    }
+
+    #[test]
+    fn malformed_arrays_are_refused() {
+        assert_eq!(Tree::from_nodes(vec![]), Err(TreeError::Empty));
+        assert_eq!(
+            Tree::from_nodes(vec![Node::Func { id: 0, arity: 2 }, Node::Var(0)]),
+            Err(TreeError::Incomplete)
+        );
+        assert_eq!(
+            Tree::from_nodes(vec![Node::Var(0), Node::Var(0)]),
+            Err(TreeError::Trailing)
+        );
     }
 }

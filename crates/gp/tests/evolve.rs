@@ -505,3 +505,65 @@ fn bad_configs_are_refused() {
         assert!(Run::new(c, quartic_set(), None).is_err());
     }
 }
+
+#[test]
+fn partial_configs_fill_in_table_3_defaults() {
+    let c: Config = serde_json::from_str(
+        r#"{"population": 50, "tree_names": ["increment"], "operators": {"limits": {"max_nodes": 99}}}"#,
+    )
+    .unwrap();
+    assert_eq!(c.population, 50);
+    assert_eq!(c.elites, 10);
+    assert_eq!(c.operators.limits.max_nodes, 99);
+    assert_eq!(c.operators.limits.max_depth, 17);
+    assert_eq!(c.operators.internal_node_prob, 0.9);
+    assert!(serde_json::from_str::<Config>(r#"{"populaton": 5}"#).is_err());
+    let d = Config::default();
+    assert_eq!(
+        (
+            d.population,
+            d.elites,
+            d.tournament_size,
+            d.crossover_rate,
+            d.mutation_rate,
+            d.generations
+        ),
+        (200, 10, 2, 0.9, 0.02, 40)
+    );
+    assert_eq!(
+        (
+            d.init_min_depth,
+            d.init_max_depth,
+            d.operators.limits.max_depth
+        ),
+        (2, 6, 17)
+    );
+}
+
+#[test]
+fn non_finite_fitness_is_sanitised_and_checkpoints_still_resume() {
+    let dir = tmp("nan");
+    let bad = |g: &Genome, _: u64| {
+        if g.size().is_multiple_of(2) {
+            Evaluation::new(f64::NAN).with("x", f64::INFINITY)
+        } else {
+            Evaluation::new(f64::NEG_INFINITY)
+        }
+    };
+    let mut run = Run::new(small(1), quartic_set(), Some(&dir)).unwrap();
+    let e = SerialEvaluator::new(bad);
+    for _ in 0..3 {
+        run.step_generation(&e, &|_| {}).unwrap();
+    }
+    assert!(run.evaluations().iter().all(|e| e.fitness.is_finite()));
+    drop(run);
+    let mut run = Run::resume(&dir).unwrap();
+    run.run_to_end(&e, &|_| {}, &mut |_| Control::Continue)
+        .unwrap();
+    assert!(
+        run.logbook()
+            .iter()
+            .all(|r| r.mean.is_finite() && r.std.is_finite())
+    );
+    let _ = fs::remove_dir_all(&dir);
+}

@@ -46,7 +46,7 @@ fn awkward_floats_round_trip_bit_for_bit() {
         f64::MIN_POSITIVE,
         1e308,
         -1e308,
-        123456789.123456789,
+        123456789.12345679,
         2.0f64.powi(60),
     ];
     let mut rng = ChaCha8Rng::seed_from_u64(5);

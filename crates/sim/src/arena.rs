@@ -37,6 +37,13 @@ impl WallBox {
         x >= self.x_min && x <= self.x_max && y >= self.y_min && y <= self.y_max
     }
 
+    /// Distance from the point (x, y) to the box's footprint (0 inside it).
+    pub fn distance(&self, x: f64, y: f64) -> f64 {
+        let dx = (self.x_min - x).max(x - self.x_max).max(0.0);
+        let dy = (self.y_min - y).max(y - self.y_max).max(0.0);
+        dx.hypot(dy)
+    }
+
     /// Whether the segment from `a` to `b` in the floor plane touches the footprint
     /// (slab test), used to stop pheromone diffusing through walls.
     pub fn crosses(&self, a: (f64, f64), b: (f64, f64)) -> bool {

@@ -48,7 +48,8 @@ pub struct PheromoneGrid {
     diffusion: f32,
     values: Vec<f32>,
     scratch: Vec<f32>,
-    /// Cells whose centre lies in a wall or off the floor: they hold nothing.
+    /// Cells no robot's centre can reach (in or against a wall, or off the floor):
+    /// they hold nothing.
     wall: Vec<bool>,
     /// Per cell, bit k set when pheromone may flow to neighbour k: the neighbour is
     /// on the floor, not a wall cell, and no wall stands between the two centres.
@@ -56,14 +57,20 @@ pub struct PheromoneGrid {
 }
 
 impl PheromoneGrid {
-    /// An empty field over the arena's floor.
-    pub fn new(spec: &PheromoneSpec, arena: &Arena) -> Self {
+    /// An empty field over the arena's floor, for robots of radius `robot_radius`.
+    ///
+    /// A cell whose centre lies within `robot_radius` of a wall is counted as wall:
+    /// no robot's centre ever stands there, so it would never be marked, and robots
+    /// following the gradient would press forever against the wall toward it.
+    pub fn new(spec: &PheromoneSpec, arena: &Arena, robot_radius: f64) -> Self {
         let nx = (arena.length / spec.cell).ceil() as usize;
         let ny = (arena.width / spec.cell).ceil() as usize;
         let centre =
             |i: usize, j: usize| ((i as f64 + 0.5) * spec.cell, (j as f64 + 0.5) * spec.cell);
         let obstacles = arena.obstacles();
         let mut wall = vec![false; nx * ny];
+        let unreachable =
+            |x: f64, y: f64| arena.walls.iter().any(|w| w.distance(x, y) <= robot_radius);
         for j in 0..ny {
             for i in 0..nx {
                 let (x, y) = centre(i, j);
@@ -71,7 +78,7 @@ impl PheromoneGrid {
                 // whole number of cells; those whose centre is off the floor are walls,
                 // or pheromone would creep around the ends of walls through them.
                 let off_floor = x > arena.length || y > arena.width;
-                wall[j * nx + i] = off_floor || obstacles.iter().any(|w| w.contains(x, y));
+                wall[j * nx + i] = off_floor || unreachable(x, y);
             }
         }
         let mut open = vec![0u8; nx * ny];
@@ -130,6 +137,40 @@ impl PheromoneGrid {
         &self.wall
     }
 
+    /// The open cell a robot at (x, y) marks and senses from: the one under it, or,
+    /// when it stands over a wall cell (pressed against a wall), the open neighbour
+    /// nearest to it.
+    fn home(&self, x: f64, y: f64) -> Option<usize> {
+        let (i, j) = self.cell_at(x, y)?;
+        let c = j * self.nx + i;
+        if !self.wall[c] {
+            return Some(c);
+        }
+        let dist = |n: usize| {
+            let (ci, cj) = ((n % self.nx) as f64 + 0.5, (n / self.nx) as f64 + 0.5);
+            (ci * self.cell - x).powi(2) + (cj * self.cell - y).powi(2)
+        };
+        self.neighbours(i, j)
+            .filter(|&(_, n)| !self.wall[n])
+            .map(|(_, n)| n)
+            .min_by(|&a, &b| dist(a).total_cmp(&dist(b)))
+    }
+
+    /// The in-grid neighbours of cell (i, j) as (direction index, cell index).
+    fn neighbours(&self, i: usize, j: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        NEIGHBOURS
+            .iter()
+            .enumerate()
+            .filter_map(move |(k, (di, dj))| {
+                let (ni, nj) = (i as i64 + *di as i64, j as i64 + *dj as i64);
+                if ni >= 0 && nj >= 0 && (ni as usize) < self.nx && (nj as usize) < self.ny {
+                    Some((k, nj as usize * self.nx + ni as usize))
+                } else {
+                    None
+                }
+            })
+    }
+
     /// The cell under the point, if it is on the floor.
     pub fn cell_at(&self, x: f64, y: f64) -> Option<(usize, usize)> {
         let (i, j) = ((x / self.cell).floor(), (y / self.cell).floor());
@@ -143,33 +184,26 @@ impl PheromoneGrid {
         self.add(x, y, self.deposit);
     }
 
-    /// Adds `amount` to the cell under (x, y), unless it is a wall or off the floor.
+    /// Adds `amount` to the cell a robot at (x, y) marks (see [`Self::sample`]).
     pub fn add(&mut self, x: f64, y: f64, amount: f32) {
-        if let Some((i, j)) = self.cell_at(x, y) {
-            let c = j * self.nx + i;
-            if !self.wall[c] {
-                self.values[c] += amount;
-            }
+        if let Some(c) = self.home(x, y) {
+            self.values[c] += amount;
         }
     }
 
-    /// What a robot at (x, y) senses.
+    /// What a robot at (x, y) senses: the open cell under it (or nearest to it, when
+    /// it is pressed against a wall) and that cell's open neighbours.
     pub fn sample(&self, x: f64, y: f64) -> Sample {
-        let Some((i, j)) = self.cell_at(x, y) else {
+        let Some(c) = self.home(x, y) else {
             return Sample::default();
         };
-        let c = j * self.nx + i;
         let mut s = Sample {
             centre: self.values[c],
             neighbours: [None; 8],
         };
-        for (k, (di, dj)) in NEIGHBOURS.iter().enumerate() {
-            let (ni, nj) = (i as i64 + *di as i64, j as i64 + *dj as i64);
-            if ni >= 0 && nj >= 0 && (ni as usize) < self.nx && (nj as usize) < self.ny {
-                let n = nj as usize * self.nx + ni as usize;
-                if !self.wall[n] {
-                    s.neighbours[k] = Some(self.values[n]);
-                }
+        for (k, n) in self.neighbours(c % self.nx, c / self.nx) {
+            if !self.wall[n] {
+                s.neighbours[k] = Some(self.values[n]);
             }
         }
         s
@@ -230,7 +264,10 @@ mod tests {
         s.pheromone.evaporation_keep = evaporation_keep;
         s.pheromone.diffusion = diffusion;
         let arena = Arena::new(&s);
-        (PheromoneGrid::new(&s.pheromone, &arena), arena)
+        (
+            PheromoneGrid::new(&s.pheromone, &arena, s.robot.diameter / 2.0),
+            arena,
+        )
     }
 
     #[test]

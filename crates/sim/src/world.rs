@@ -51,7 +51,8 @@ impl World {
         let arena = Arena::new(&scenario);
         let starts = start_poses(&scenario, seed);
         let physics = Physics::new(&scenario, &arena, &starts);
-        let pheromone = PheromoneGrid::new(&scenario.pheromone, &arena);
+        let pheromone =
+            PheromoneGrid::new(&scenario.pheromone, &arena, scenario.robot.diameter / 2.0);
         let n = starts.len();
         let brains = (0..n)
             .map(|i| -> Box<dyn Brain> {

@@ -199,7 +199,7 @@ impl SantaFeAnt {
     /// Pellets eaten by the program `tree` within the step budget.
     pub fn pellets_eaten(&self, tree: &Tree) -> usize {
         let nodes = tree.nodes();
-        let ends = (0..nodes.len()).map(|i| tree.subtree_end(i)).collect();
+        let ends = tree.subtree_ends();
         let mut ant = Ant {
             nodes,
             ends,

@@ -296,7 +296,7 @@ impl Scenario {
 
     /// The scenario as TOML, every value resolved, to start a new one from.
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).expect("a scenario always serialises")
+        toml::to_string(self).expect("a scenario always serialises")
     }
 
     /// The number of control steps in one trial of `seconds` simulated seconds.

@@ -1,0 +1,118 @@
+//! The command line as a user meets it: outputs, files, and refusals of bad input.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn snakeswarm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_snakeswarm"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("snakeswarm-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn run_json_prints_one_summary_object_and_out_writes_files() {
+    let dir = temp_dir("run");
+    let out = dir.to_str().unwrap();
+    let o = snakeswarm(&[
+        "run",
+        "--seconds",
+        "3",
+        "--seed",
+        "4",
+        "--json",
+        "--out",
+        out,
+        "--snapshots",
+        "0,2",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(stdout.trim()).expect("stdout is one JSON object");
+    for key in [
+        "scenario",
+        "seed",
+        "simulated_s",
+        "robots",
+        "checkpoints_visited",
+        "checkpoints_total",
+        "robots_cleared",
+        "first_cleared_s",
+        "fitness",
+        "max_x",
+        "wall_s",
+        "realtime_factor",
+    ] {
+        assert!(
+            summary.get(key).is_some(),
+            "summary lacks `{key}`: {stdout}"
+        );
+    }
+    assert_eq!(summary["seed"], 4);
+    assert_eq!(summary["robots"], 15);
+    assert!(summary["first_cleared_s"].is_null());
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        written["checkpoints_visited"],
+        summary["checkpoints_visited"]
+    );
+    let pngs: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    assert_eq!(pngs.len(), 2, "{pngs:?}");
+    assert!(
+        !std::fs::read_dir(&dir).unwrap().any(|e| e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .ends_with(".tmp"))
+    );
+}
+
+#[test]
+fn bad_input_is_refused_with_a_clear_message_and_a_failing_exit() {
+    let dir = temp_dir("bad");
+    let bad = dir.join("bad.toml");
+    let text = snakeswarm(&["scenario", "show"]).stdout;
+    let text = String::from_utf8(text)
+        .unwrap()
+        .replacen("substeps = 1", "substeps = 0", 1);
+    std::fs::write(&bad, text).unwrap();
+    let cases: [(Vec<&str>, &[&str]); 5] = [
+        (
+            vec!["run", "--scenario", bad.to_str().unwrap()],
+            &["bad.toml", "physics.substeps", "at least 1"],
+        ),
+        (
+            vec!["run", "--scenario", "/no/such/file.toml"],
+            &["/no/such/file.toml"],
+        ),
+        (vec!["run", "--seconds=-5"], &["--seconds", "positive"]),
+        (vec!["run", "--controller", "telepathy"], &["telepathy"]),
+        (
+            vec!["run", "--snapshots", "5", "--seconds", "10"],
+            &["--out"],
+        ),
+    ];
+    for (args, words) in cases {
+        let o = snakeswarm(&args);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+        for w in words {
+            assert!(stderr.contains(w), "{args:?}: `{w}` not in: {stderr}");
+        }
+    }
+}

@@ -1,0 +1,79 @@
+//! The swarm in physics, over several seeds: it explores the west end of the
+//! corridor and cannot leave it, and a seed replays bit for bit.
+
+use std::sync::Arc;
+
+use snakeswarm_sim::{Scenario, World};
+
+const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
+
+/// Runs one trial per seed, on as many threads as there are seeds.
+fn trials(seconds: f64, seeds: &[u64]) -> Vec<World> {
+    let scenario = Arc::new(Scenario::corridor());
+    std::thread::scope(|s| {
+        let handles: Vec<_> = seeds
+            .iter()
+            .map(|&seed| {
+                let scenario = scenario.clone();
+                s.spawn(move || {
+                    let mut w = World::new(scenario, seed);
+                    w.run_until(seconds, |_| {});
+                    w
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
+
+#[test]
+fn the_swarm_explores_the_west_end_and_stays_behind_the_low_wall() {
+    for world in trials(300.0, &SEEDS) {
+        let seed = world.seed();
+        let outcome = world.outcome();
+        let wall = world.arena().low_walls_x[0];
+        assert!(
+            outcome.max_x < wall,
+            "seed {seed}: a robot reached x = {} past the low wall at {wall}",
+            outcome.max_x
+        );
+        assert_eq!(
+            outcome.robots_escaped, 0,
+            "seed {seed}: robots left the arena"
+        );
+        assert_eq!(outcome.robots_cleared, 0);
+        let west = world
+            .arena()
+            .checkpoints
+            .iter()
+            .filter(|c| c.0 < wall)
+            .count();
+        let visited = world.metrics().checkpoints_visited_between(0.0, wall);
+        assert!(
+            visited as f64 >= 0.8 * west as f64,
+            "seed {seed}: only {visited} of {west} checkpoints west of the low wall visited"
+        );
+        for r in world.robots() {
+            assert!(
+                r.pose.tilt < 0.5,
+                "seed {seed}: a robot fell over (tilt {})",
+                r.pose.tilt
+            );
+        }
+    }
+}
+
+#[test]
+fn one_seed_replays_bit_for_bit() {
+    let runs = trials(60.0, &[9, 9]);
+    assert_eq!(runs[0].outcome(), runs[1].outcome());
+    let poses = |w: &World| w.robots().iter().map(|r| r.pose).collect::<Vec<_>>();
+    assert_eq!(poses(&runs[0]), poses(&runs[1]));
+    assert_eq!(runs[0].pheromone().values(), runs[1].pheromone().values());
+    let other = trials(60.0, &[10]);
+    assert_ne!(
+        poses(&runs[0]),
+        poses(&other[0]),
+        "another seed gives another trial"
+    );
+}
