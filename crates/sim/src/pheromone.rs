@@ -54,6 +54,9 @@ pub struct PheromoneGrid {
     /// Per cell, bit k set when pheromone may flow to neighbour k: the neighbour is
     /// on the floor, not a wall cell, and no wall stands between the two centres.
     open: Vec<u8>,
+    /// The range of columns outside which every cell is 0 in both buffers; it only
+    /// grows. `None` while the field is empty.
+    active: Option<(usize, usize)>,
 }
 
 impl PheromoneGrid {
@@ -114,6 +117,7 @@ impl PheromoneGrid {
             scratch: vec![0.0; nx * ny],
             wall,
             open,
+            active: None,
         }
     }
 
@@ -188,6 +192,11 @@ impl PheromoneGrid {
     pub fn add(&mut self, x: f64, y: f64, amount: f32) {
         if let Some(c) = self.home(x, y) {
             self.values[c] += amount;
+            let i = c % self.nx;
+            self.active = Some(
+                self.active
+                    .map_or((i, i), |(lo, hi)| (lo.min(i), hi.max(i))),
+            );
         }
     }
 
@@ -229,22 +238,42 @@ impl PheromoneGrid {
     /// Diffusion followed by a uniform scaling, in one pass. Written as a gather
     /// (each cell sums what flows in) because flow is allowed both ways or neither
     /// between two floor cells, so no cell is written twice.
+    ///
+    /// Only the columns pheromone has reached are visited (it spreads one cell a
+    /// step, walls stop it, and robots start at one end of a long corridor).
     fn diffuse_and_scale(&mut self, scale: f32) {
+        let Some((active_lo, active_hi)) = self.active else {
+            return;
+        };
+        let (lo, hi) = (
+            active_lo.saturating_sub(1),
+            (active_hi + 1).min(self.nx - 1),
+        );
+        let (mut reached_lo, mut reached_hi) = (active_lo, active_hi);
         let share = self.diffusion / 8.0;
         let nx = self.nx as isize;
         let offsets: [isize; 8] = NEIGHBOURS.map(|(di, dj)| dj as isize * nx + di as isize);
         let v = &self.values;
-        for (c, out) in self.scratch.iter_mut().enumerate() {
-            let mask = self.open[c];
-            let mut inflow = 0.0;
-            for (k, off) in offsets.iter().enumerate() {
-                if mask & (1 << k) != 0 {
-                    inflow += v[(c as isize + off) as usize];
+        for j in 0..self.ny {
+            for c in j * self.nx + lo..=j * self.nx + hi {
+                let mask = self.open[c];
+                let mut inflow = 0.0;
+                for (k, off) in offsets.iter().enumerate() {
+                    if mask & (1 << k) != 0 {
+                        inflow += v[(c as isize + off) as usize];
+                    }
+                }
+                let kept = v[c] * (1.0 - share * mask.count_ones() as f32);
+                let new = (kept + share * inflow) * scale;
+                self.scratch[c] = new;
+                if new != 0.0 {
+                    let i = c - j * self.nx;
+                    reached_lo = reached_lo.min(i);
+                    reached_hi = reached_hi.max(i);
                 }
             }
-            let kept = v[c] * (1.0 - share * mask.count_ones() as f32);
-            *out = (kept + share * inflow) * scale;
         }
+        self.active = Some((reached_lo, reached_hi));
         std::mem::swap(&mut self.values, &mut self.scratch);
     }
 
