@@ -2,6 +2,7 @@
 
 mod bench;
 mod calibrate;
+mod climb;
 mod gp;
 mod output;
 mod run;
@@ -30,6 +31,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Measure the pheromone levels robots sense, to tune the pheromone parameters.
     Calibrate(calibrate::CalibrateArgs),
+    /// The climbing table: which Snakebot lengths cross which low walls.
+    Climb(climb::ClimbArgs),
     /// The genetic programming engine on standard problems.
     #[command(subcommand)]
     Gp(gp::GpCommand),
@@ -68,6 +71,7 @@ fn main() -> ExitCode {
         }
         Command::Bench(args) => bench::bench(args),
         Command::Calibrate(args) => calibrate::calibrate(args),
+        Command::Climb(args) => climb::climb_table(args),
         Command::Gp(command) => gp::gp(command),
     };
     match result {

@@ -22,9 +22,11 @@
 
 pub mod arena;
 pub mod calibration;
+pub mod climb;
 pub mod metrics;
 pub mod pheromone;
 pub mod physics;
+pub mod radio;
 pub mod record;
 pub mod robot;
 pub mod scenario;

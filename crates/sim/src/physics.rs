@@ -44,6 +44,11 @@ pub enum Connector {
 struct RobotBodies {
     shell: RigidBodyHandle,
     motors: [ImpulseJointHandle; 2],
+    /// The dock this robot's front connector holds: the robot whose rear it holds
+    /// and the joint between them.
+    front: Option<(usize, ImpulseJointHandle)>,
+    /// The robot whose front connector holds this robot's rear.
+    rear: Option<usize>,
 }
 
 /// The physical state of one trial.
@@ -58,6 +63,10 @@ pub struct Physics {
     ir_range: f32,
     connectors: [Vec3; 2],
     pitch_damping: f32,
+    actuator_motor: (f32, f32),
+    capture_distance: f32,
+    capture_cos: f32,
+    chain_extra_iterations: usize,
 }
 
 impl Physics {
@@ -146,7 +155,12 @@ impl Physics {
                     .motor_velocity(0.0, p.wheel_motor_factor as f32);
                 *motor = world.insert_impulse_joint(shell, wheel, joint);
             }
-            robots.push(RobotBodies { shell, motors });
+            robots.push(RobotBodies {
+                shell,
+                motors,
+                front: None,
+                rear: None,
+            });
         }
 
         let ir_dirs = r
@@ -169,6 +183,15 @@ impl Physics {
             ir_range: r.ir_range as f32,
             connectors: [v(r.front_connector), v(r.rear_connector)],
             pitch_damping: p.shell_pitch_damping as f32 * inertia,
+            actuator_motor: (
+                scenario.snakebot.motor_stiffness as f32,
+                scenario.snakebot.motor_damping as f32,
+            ),
+            capture_distance: scenario.docking.capture_distance as f32,
+            capture_cos: (scenario.docking.capture_angle_deg as f32)
+                .to_radians()
+                .cos(),
+            chain_extra_iterations: scenario.snakebot.extra_solver_iterations,
         }
     }
 
@@ -261,10 +284,123 @@ impl Physics {
         }
     }
 
+    /// Robot `i`'s measured wheel rim speeds (left, right), m/s: the wheels' spin
+    /// relative to the shell, as encoders would read it.
+    pub fn wheel_speeds(&self, i: usize) -> (f64, f64) {
+        let robot = &self.robots[i];
+        let shell = self.shell(i);
+        let axle = *shell.rotation() * Vec3::Y;
+        let rim = |h: ImpulseJointHandle| {
+            let wheel = self.world.impulse_joints.get(h).map(|j| j.body2());
+            wheel.map_or(0.0, |w| {
+                let spin = (self.world.bodies[w].angvel() - shell.angvel()).dot(axle);
+                (spin * self.wheel_radius) as f64
+            })
+        };
+        (rim(robot.motors[0]), rim(robot.motors[1]))
+    }
+
+    /// The robot whose rear connector robot `i`'s front connector holds.
+    pub fn front_partner(&self, i: usize) -> Option<usize> {
+        self.robots[i].front.map(|(a, _)| a)
+    }
+
+    /// The robot whose front connector holds robot `i`'s rear connector.
+    pub fn rear_partner(&self, i: usize) -> Option<usize> {
+        self.robots[i].rear
+    }
+
+    /// With robot `b`'s front electromagnet on: docks it to the first robot whose
+    /// free rear connector is within the capture distance and which faces within
+    /// the capture angle of `b`. Returns that robot.
+    pub fn try_dock(&mut self, b: usize) -> Option<usize> {
+        if self.robots[b].front.is_some() {
+            return None;
+        }
+        let front = self.connector_point(b, Connector::Front);
+        let forward_b = *self.shell(b).rotation() * Vec3::X;
+        let a = (0..self.robots.len()).find(|&a| {
+            a != b
+                && self.robots[a].rear.is_none()
+                && self.connector_point(a, Connector::Rear).distance(front) <= self.capture_distance
+                && (*self.shell(a).rotation() * Vec3::X).dot(forward_b) >= self.capture_cos
+        })?;
+        self.dock(b, a);
+        Some(a)
+    }
+
+    /// Joins robot `b`'s front connector to robot `a`'s rear connector wherever the
+    /// two are, as the electromagnet does once it has caught: a hinge about `b`'s
+    /// lateral axis through the two connector points, driven by `b`'s pitch
+    /// actuator. `a`'s rear (yaw) actuator is held at its straight position, as
+    /// the paper's horizontal actuators are "locked at their initial perpendicular
+    /// position"; the lock also pulls a docker that caught slightly askew into line.
+    ///
+    /// One free axis per joint: rapier measures the angle of a motor exactly only
+    /// when it is the joint's one free rotation.
+    pub fn dock(&mut self, b: usize, a: usize) {
+        let (stiffness, damping) = self.actuator_motor;
+        let joint = RevoluteJointBuilder::new(Vec3::Y)
+            .local_anchor1(self.connectors[Connector::Rear as usize])
+            .local_anchor2(self.connectors[Connector::Front as usize])
+            .contacts_enabled(false)
+            .motor_position(0.0, stiffness, damping);
+        let handle =
+            self.world
+                .insert_impulse_joint(self.robots[a].shell, self.robots[b].shell, joint);
+        self.robots[b].front = Some((a, handle));
+        self.robots[a].rear = Some(b);
+        self.update_chain_solver(a);
+        self.update_chain_solver(b);
+    }
+
+    /// A chain of docked modules needs more solver iterations than free robots: with
+    /// two, its joints gave enough that the whole chain rolled over onto its side.
+    /// rapier gives the extra iterations to the chain's island only.
+    fn update_chain_solver(&mut self, i: usize) {
+        let docked = self.robots[i].front.is_some() || self.robots[i].rear.is_some();
+        let extra = if docked {
+            self.chain_extra_iterations
+        } else {
+            0
+        };
+        self.world.bodies[self.robots[i].shell].set_additional_solver_iterations(extra);
+    }
+
+    /// Releases whatever robot `b`'s front connector holds.
+    pub fn undock(&mut self, b: usize) {
+        if let Some((a, handle)) = self.robots[b].front.take() {
+            self.world.remove_impulse_joint(handle);
+            self.robots[a].rear = None;
+            self.update_chain_solver(a);
+            self.update_chain_solver(b);
+        }
+    }
+
+    /// Sets the target of robot `b`'s pitch actuator (positive nose-up), which acts
+    /// on the dock its front connector holds, if any.
+    pub fn set_pitch(&mut self, b: usize, pitch: f64) {
+        let Some((_, handle)) = self.robots[b].front else {
+            return;
+        };
+        let (stiffness, damping) = self.actuator_motor;
+        if let Some(joint) = self.world.impulse_joints.get_mut(handle, true) {
+            // A positive turn about the lateral (+y) axis dips the nose.
+            joint
+                .data
+                .set_motor_position(JointAxis::AngX, -pitch as f32, stiffness, damping);
+        }
+    }
+
+    fn connector_point(&self, i: usize, which: Connector) -> Vec3 {
+        self.shell(i)
+            .position()
+            .transform_point(self.connectors[which as usize])
+    }
+
     /// World position of one of robot `i`'s connectors.
     pub fn connector(&self, i: usize, which: Connector) -> [f64; 3] {
-        let local = self.connectors[which as usize];
-        let p = self.shell(i).position().transform_point(local);
+        let p = self.connector_point(i, which);
         [p.x as f64, p.y as f64, p.z as f64]
     }
 }

@@ -21,4 +21,6 @@ pub mod stream {
     pub const START: u64 = 1 << 40;
     /// The brain of robot `i` uses `BRAIN + i`.
     pub const BRAIN: u64 = 2 << 40;
+    /// Message loss.
+    pub const RADIO: u64 = 3 << 40;
 }

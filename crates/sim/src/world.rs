@@ -10,8 +10,9 @@ use crate::arena::Arena;
 use crate::metrics::{Metrics, Outcome};
 use crate::pheromone::PheromoneGrid;
 use crate::physics::{Physics, Pose};
+use crate::radio::{Radio, Received};
 use crate::robot::swarm::SwarmParams;
-use crate::robot::{Brain, Perception, State, SwarmBrain};
+use crate::robot::{Actuation, Brain, Perception, State, SwarmBrain};
 use crate::scenario::{ControllerKind, Scenario};
 use crate::seed;
 
@@ -22,6 +23,8 @@ pub struct RobotView {
     pub pose: Pose,
     /// Its behaviour state.
     pub state: State,
+    /// The robot whose rear its front connector holds.
+    pub docked_to: Option<usize>,
 }
 
 /// Everything that changes during a trial. Built from a shared, immutable
@@ -34,8 +37,12 @@ pub struct World {
     pheromone: PheromoneGrid,
     brains: Vec<Box<dyn Brain>>,
     robots: Vec<RobotView>,
+    radio: Radio,
+    inboxes: Vec<Vec<Received>>,
+    odometry: Vec<[f64; 2]>,
     ir: Vec<Option<f64>>,
     steps: u64,
+    docking_events: usize,
     metrics: Metrics,
 }
 
@@ -66,8 +73,13 @@ impl World {
             })
             .collect();
         let metrics = Metrics::new(&arena, scenario.checkpoints.radius, n);
+        let radio = Radio::new(&scenario.radio, seed::derive(seed, seed::stream::RADIO));
         let mut world = Self {
             ir: vec![None; scenario.robot.ir_angles_deg.len()],
+            radio,
+            inboxes: vec![Vec::new(); n],
+            odometry: vec![[0.0; 2]; n],
+            docking_events: 0,
             scenario,
             arena,
             seed,
@@ -122,31 +134,59 @@ impl World {
         &self.metrics
     }
 
-    /// Advances the trial by one control step: every brain senses and acts, the
-    /// bodies move, the robots mark the floor, the medium diffuses and evaporates,
-    /// and the observers look.
+    /// Advances the trial by one control step: last step's messages arrive, every
+    /// brain senses and acts, connectors catch or release, the bodies move, the
+    /// robots mark the floor, the medium diffuses and evaporates, and the observers
+    /// look.
     pub fn step(&mut self) {
         let time = self.time();
+        let positions: Vec<[f64; 3]> = self.robots.iter().map(|r| r.pose.position).collect();
+        self.radio.deliver(&positions, &mut self.inboxes);
         for i in 0..self.brains.len() {
             self.physics.ir(i, &mut self.ir);
             let pose = self.robots[i].pose;
             let perception = Perception {
+                me: i,
                 time,
                 ir: &self.ir,
                 heading: pose.heading,
                 pheromone: self.pheromone.sample(pose.position[0], pose.position[1]),
+                odometry: self.odometry[i],
+                front_docked: self.physics.front_partner(i).is_some(),
+                rear_docked: self.physics.rear_partner(i).is_some(),
+                inbox: &self.inboxes[i],
             };
             let act = self.brains[i].step(&perception);
-            self.physics.set_wheel_speeds(i, act.left, act.right);
+            self.actuate(i, &act);
         }
         self.physics.step();
         self.steps += 1;
+        let dt = self.scenario.physics.control_step;
         for i in 0..self.physics.robot_count() {
-            let [x, y, _] = self.physics.pose(i).position;
+            let pose = self.physics.pose(i);
+            let [x, y, _] = pose.position;
             self.pheromone.deposit_at(x, y);
+            let (l, r) = self.physics.wheel_speeds(i);
+            let v = (l + r) / 2.0 * dt;
+            self.odometry[i][0] += v * pose.heading.cos();
+            self.odometry[i][1] += v * pose.heading.sin();
         }
         self.pheromone.step();
         self.observe();
+    }
+
+    /// Carries out robot `i`'s actuation: wheels, connector, actuators, radio.
+    fn actuate(&mut self, i: usize, act: &Actuation) {
+        self.physics.set_wheel_speeds(i, act.left, act.right);
+        if act.front_connector {
+            if self.physics.front_partner(i).is_none() && self.physics.try_dock(i).is_some() {
+                self.docking_events += 1;
+            }
+        } else {
+            self.physics.undock(i);
+        }
+        self.physics.set_pitch(i, act.pitch);
+        self.radio.send(i, &act.messages);
     }
 
     /// Steps until `seconds` of simulated time have passed since the start, calling
@@ -170,6 +210,7 @@ impl World {
             self.robots.push(RobotView {
                 pose,
                 state: self.brains[i].state(),
+                docked_to: self.physics.front_partner(i),
             });
             self.metrics.observe(time, i, pose.position);
         }

@@ -2,11 +2,18 @@
 //! ([`Actuation`]) out. A brain never reads the world, so it runs and is tested
 //! without physics, and the same brain could drive another engine.
 
+pub mod assemble;
+pub mod docking;
+pub mod snakebot;
 pub mod swarm;
 
+pub use assemble::AssembleBrain;
+pub use docking::{Docking, DockingEvent, DockingParams, ModuleSizes, Phase, Trilateration};
+pub use snakebot::{Gait, pitch_target};
 pub use swarm::{Layer, SwarmBrain};
 
 use crate::pheromone::Sample;
+pub use crate::radio::{Message, Outgoing, Received, RobotId};
 
 /// The five behaviour states of §4.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -33,6 +40,8 @@ impl State {
 /// Everything a robot senses in one control step.
 #[derive(Clone, Copy, Debug)]
 pub struct Perception<'a> {
+    /// The robot's radio address.
+    pub me: RobotId,
     /// The robot's own clock, seconds since the trial began.
     pub time: f64,
     /// Distance seen by each IR ray (in the order of the robot spec's
@@ -44,15 +53,33 @@ pub struct Perception<'a> {
     /// The pheromone sensor's reading of the robot's own cell and the 8 around it,
     /// the neighbours at compass bearings 0, 45, ..., 315 degrees.
     pub pheromone: Sample,
+    /// Where wheel odometry and the compass put the robot, metres from where it
+    /// started, in compass axes (x east, y north). Drifts when the wheels slip.
+    pub odometry: [f64; 2],
+    /// Whether the front (active) connector holds another robot's rear.
+    pub front_docked: bool,
+    /// Whether another robot's front connector holds this robot's rear.
+    pub rear_docked: bool,
+    /// Messages that reached the robot this step (sent during the previous one).
+    pub inbox: &'a [Received],
 }
 
 /// What a robot's actuators are told to do in one control step.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Actuation {
     /// Target rim speed of the left wheel, m/s (positive forward).
     pub left: f64,
     /// Target rim speed of the right wheel, m/s.
     pub right: f64,
+    /// Whether the front electromagnet is on: it docks to a rear connector that
+    /// comes close and aligned, and switching it off releases that dock.
+    pub front_connector: bool,
+    /// Target angle of the front (pitch) actuator, radians, positive nose-up.
+    pub pitch: f64,
+    /// Target angle of the rear (yaw) actuator, radians, positive left.
+    pub yaw: f64,
+    /// Messages to send; they arrive at the next step.
+    pub messages: Vec<Outgoing>,
 }
 
 /// A robot controller.
@@ -61,6 +88,15 @@ pub trait Brain: Send {
     fn step(&mut self, perception: &Perception) -> Actuation;
     /// The behaviour state the brain is in, for metrics and drawing.
     fn state(&self) -> State;
+    /// The chain (named by its head) the robot is a module of, for snapshots;
+    /// brains without docking are in none.
+    fn chain(&self) -> Option<RobotId> {
+        None
+    }
+    /// The robot's module ID in its chain, counted from the head (0).
+    fn module_id(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Wraps an angle to (-pi, pi].

@@ -104,6 +104,7 @@ impl SwarmBrain {
         Actuation {
             left: clamp(forward - turn * v),
             right: clamp(forward + turn * v),
+            ..Default::default()
         }
     }
 
@@ -208,10 +209,15 @@ mod tests {
 
     fn perception<'a>(ir: &'a [Option<f64>], heading: f64, pheromone: Sample) -> Perception<'a> {
         Perception {
+            me: 0,
             time: 1.0,
             ir,
             heading,
             pheromone,
+            odometry: [0.0; 2],
+            front_docked: false,
+            rear_docked: false,
+            inbox: &[],
         }
     }
 

@@ -45,6 +45,10 @@ pub struct Scenario {
     pub checkpoints: CheckpointSpec,
     /// Parameters of the three-layer swarm brain (§3.1).
     pub swarm: SwarmSpec,
+    /// Timings and geometry of the reconfiguration protocol (§3.3).
+    pub docking: DockingSpec,
+    /// The Snakebot's gait (§3.2, Equation 1) and its actuators.
+    pub snakebot: SnakebotSpec,
 }
 
 /// The controllers a scenario or `--controller` can choose.
@@ -215,6 +219,10 @@ pub struct RadioSpec {
     pub range: f64,
     /// Probability that one message is lost.
     pub loss: f64,
+    /// Received strength at 1 m, dBm (log-distance path-loss model).
+    pub tx_power_dbm: f64,
+    /// How fast strength falls with distance: 2 in free space.
+    pub path_loss_exponent: f64,
 }
 
 /// Checkpoints of Equation 2.
@@ -247,6 +255,60 @@ pub struct SwarmSpec {
     pub walk_turn_interval: f64,
     /// Largest turn rate the random walk picks, as a fraction of cruising speed.
     pub walk_turn_max: f64,
+}
+
+/// The reconfiguration protocol's timings and geometry (§3.3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DockingSpec {
+    /// Seconds a robot with a free rear connector waits for replies to its request
+    /// before it decides that no robot is available.
+    pub reply_window: f64,
+    /// Seconds between the waiting robot's guide messages to its docker (the keep-alive).
+    pub guide_interval: f64,
+    /// Seconds without a message from the other side that count as a lost link.
+    pub silence_timeout: f64,
+    /// Seconds the waiting robot gives a docker before it picks another.
+    pub dock_timeout: f64,
+    /// Distance behind the waiting robot's rear connector, metres, where a docker
+    /// lines up before its final straight approach.
+    pub standoff: f64,
+    /// Seconds between a chain head's size broadcasts.
+    pub chain_broadcast_interval: f64,
+    /// Seconds a robot remembers a chain's size broadcast (`largestModuleSize` expiry).
+    pub chain_memory: f64,
+    /// A front connector docks when it is this close to a rear connector, metres...
+    pub capture_distance: f64,
+    /// ... and the two robots' headings differ by less than this, degrees.
+    pub capture_angle_deg: f64,
+}
+
+/// The Snakebot's gait, Equation 1: pitch = -a (id - k) pi sin(id + w t + phi),
+/// clamped to the actuator's range.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SnakebotSpec {
+    /// a, rad per module (paper: 0.1).
+    pub amplitude: f64,
+    /// k, the module count the amplitude is measured from (paper: 16).
+    pub amplitude_origin: f64,
+    /// w, rad/s (paper: 3).
+    pub frequency: f64,
+    /// phi, rad (paper: -1).
+    pub phase: f64,
+    /// The pitch actuator's range, +- radians; Equation 1 asks for up to 1.6 pi.
+    pub pitch_limit: f64,
+    /// Whether the gait counts IDs from the tail instead of the head, which
+    /// reverses the direction the wave runs (and so the direction of travel).
+    pub ids_from_tail: bool,
+    /// Wheel rim speed of every module while the chain moves, m/s.
+    pub wheel_speed: f64,
+    /// Stiffness of the pitch and yaw position motors.
+    pub motor_stiffness: f64,
+    /// Damping of the pitch and yaw position motors.
+    pub motor_damping: f64,
+    /// Solver iterations a docked module's island gets on top of `physics.solver_iterations`.
+    pub extra_solver_iterations: usize,
 }
 
 impl Scenario {

@@ -272,6 +272,10 @@ impl Scenario {
 
         positive("radio.range", self.radio.range)?;
         fraction("radio.loss", self.radio.loss, false)?;
+        if !self.radio.tx_power_dbm.is_finite() {
+            return Err(invalid("radio.tx_power_dbm", "must be a number"));
+        }
+        positive("radio.path_loss_exponent", self.radio.path_loss_exponent)?;
 
         positive("checkpoints.spacing", self.checkpoints.spacing)?;
         positive("checkpoints.radius", self.checkpoints.radius)?;
@@ -295,6 +299,61 @@ impl Scenario {
         non_negative("swarm.follow_gain", w.follow_gain)?;
         positive("swarm.walk_turn_interval", w.walk_turn_interval)?;
         non_negative("swarm.walk_turn_max", w.walk_turn_max)?;
+
+        let d = &self.docking;
+        positive("docking.reply_window", d.reply_window)?;
+        positive("docking.guide_interval", d.guide_interval)?;
+        positive("docking.silence_timeout", d.silence_timeout)?;
+        positive("docking.dock_timeout", d.dock_timeout)?;
+        positive("docking.standoff", d.standoff)?;
+        positive(
+            "docking.chain_broadcast_interval",
+            d.chain_broadcast_interval,
+        )?;
+        positive("docking.chain_memory", d.chain_memory)?;
+        positive("docking.capture_distance", d.capture_distance)?;
+        if !(d.capture_angle_deg.is_finite()
+            && d.capture_angle_deg > 0.0
+            && d.capture_angle_deg < 90.0)
+        {
+            return Err(invalid(
+                "docking.capture_angle_deg",
+                "must be between 0 and 90 degrees",
+            ));
+        }
+        if d.silence_timeout <= d.guide_interval {
+            return Err(invalid(
+                "docking.silence_timeout",
+                "must be longer than docking.guide_interval",
+            ));
+        }
+
+        let g = &self.snakebot;
+        for (key, v) in [
+            ("snakebot.amplitude", g.amplitude),
+            ("snakebot.amplitude_origin", g.amplitude_origin),
+            ("snakebot.frequency", g.frequency),
+            ("snakebot.phase", g.phase),
+        ] {
+            if !v.is_finite() {
+                return Err(invalid(key, "must be a number"));
+            }
+        }
+        positive("snakebot.pitch_limit", g.pitch_limit)?;
+        if g.pitch_limit > std::f64::consts::PI {
+            return Err(invalid(
+                "snakebot.pitch_limit",
+                "beyond pi the modules would fold through each other",
+            ));
+        }
+        if !(g.wheel_speed.is_finite() && g.wheel_speed.abs() <= self.robot.max_speed) {
+            return Err(invalid(
+                "snakebot.wheel_speed",
+                "must be within robot.max_speed",
+            ));
+        }
+        positive("snakebot.motor_stiffness", g.motor_stiffness)?;
+        non_negative("snakebot.motor_damping", g.motor_damping)?;
         Ok(())
     }
 

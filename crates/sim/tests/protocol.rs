@@ -1,0 +1,504 @@
+//! The reconfiguration protocol (§3.3) and the assemble controller, without
+//! physics: unicycle robots integrated from their wheel speeds, exact odometry, IR
+//! rays cast against the other robots' shells and the walls, a real radio, and
+//! docks made kinematically when a front connector meets a free rear one.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use snakeswarm_sim::pheromone::Sample;
+use snakeswarm_sim::radio::Radio;
+use snakeswarm_sim::robot::docking::{Docking, DockingEvent, DockingParams, Phase};
+use snakeswarm_sim::robot::{
+    Actuation, AssembleBrain, Brain, Message, Perception, Received, State, wrap_angle,
+};
+use snakeswarm_sim::scenario::Scenario;
+
+const RADIUS: f64 = 0.035;
+const TRACK: f64 = 0.05;
+
+#[derive(Clone, Debug)]
+struct Bot {
+    pos: [f64; 2],
+    heading: f64,
+    start: [f64; 2],
+    wheels: (f64, f64),
+    front_on: bool,
+    /// The robot this one's front holds.
+    front: Option<usize>,
+    /// The robot holding this one's rear.
+    rear: Option<usize>,
+    /// A muted robot's brain no longer runs: it is silent and still.
+    muted: bool,
+}
+
+struct Harness {
+    scenario: Scenario,
+    bots: Vec<Bot>,
+    brains: Vec<AssembleBrain>,
+    radio: Radio,
+    inboxes: Vec<Vec<Received>>,
+    steps: u64,
+    /// The floor: x from 0 to `size[0]`, y from 0 to `size[1]`.
+    size: [f64; 2],
+    /// Every message sent, with its sender and the time.
+    log: Vec<(f64, usize, Message)>,
+}
+
+impl Harness {
+    /// Robots at `poses` (x, y, heading); robot `initiator` initiates.
+    fn new(poses: &[(f64, f64, f64)], initiator: usize, seed: u64) -> Self {
+        let scenario = Scenario::corridor();
+        let bots = poses
+            .iter()
+            .map(|&(x, y, h)| Bot {
+                pos: [x, y],
+                heading: h,
+                start: [x, y],
+                wheels: (0.0, 0.0),
+                front_on: false,
+                front: None,
+                rear: None,
+                muted: false,
+            })
+            .collect();
+        let brains = (0..poses.len())
+            .map(|i| AssembleBrain::new(&scenario, i, i == initiator, seed * 100 + i as u64))
+            .collect();
+        Self {
+            radio: Radio::new(&scenario.radio, seed),
+            inboxes: vec![Vec::new(); poses.len()],
+            scenario,
+            bots,
+            brains,
+            steps: 0,
+            size: [3.0, 1.5],
+            log: Vec::new(),
+        }
+    }
+
+    fn dt(&self) -> f64 {
+        self.scenario.physics.control_step
+    }
+
+    fn time(&self) -> f64 {
+        self.steps as f64 * self.dt()
+    }
+
+    fn step(&mut self) {
+        let time = self.time();
+        let positions: Vec<[f64; 3]> = self
+            .bots
+            .iter()
+            .map(|b| [b.pos[0], b.pos[1], RADIUS])
+            .collect();
+        self.radio.deliver(&positions, &mut self.inboxes);
+        for i in 0..self.bots.len() {
+            if self.bots[i].muted {
+                self.bots[i].wheels = (0.0, 0.0);
+                continue;
+            }
+            let ir = self.ir(i);
+            let b = &self.bots[i];
+            let p = Perception {
+                me: i,
+                time,
+                ir: &ir,
+                heading: b.heading,
+                pheromone: Sample::default(),
+                odometry: [b.pos[0] - b.start[0], b.pos[1] - b.start[1]],
+                front_docked: b.front.is_some(),
+                rear_docked: b.rear.is_some(),
+                inbox: &self.inboxes[i],
+            };
+            let a: Actuation = self.brains[i].step(&p);
+            self.log
+                .extend(a.messages.iter().map(|m| (time, i, m.message)));
+            self.radio.send(i, &a.messages);
+            self.bots[i].wheels = (a.left, a.right);
+            self.bots[i].front_on = a.front_connector;
+        }
+        self.move_bots();
+        self.connect();
+        self.steps += 1;
+    }
+
+    /// Free robots follow their wheels; docked ones stay put (the chain's wheels
+    /// are braked in this scenario). A move into a shell or a wall is undone.
+    fn move_bots(&mut self) {
+        let dt = self.dt();
+        for i in 0..self.bots.len() {
+            let b = &self.bots[i];
+            if b.front.is_some() || b.rear.is_some() {
+                continue;
+            }
+            let (l, r) = b.wheels;
+            let (v, w) = ((l + r) / 2.0, (r - l) / TRACK);
+            let heading = wrap_angle(b.heading + w * dt);
+            let mid = b.heading + w * dt / 2.0;
+            let pos = [b.pos[0] + v * dt * mid.cos(), b.pos[1] + v * dt * mid.sin()];
+            let inside = pos[0] >= RADIUS
+                && pos[1] >= RADIUS
+                && pos[0] <= self.size[0] - RADIUS
+                && pos[1] <= self.size[1] - RADIUS;
+            let clear = self.bots.iter().enumerate().all(|(j, o)| {
+                j == i
+                    || dist(o.pos, pos) >= 2.0 * RADIUS - 1e-9
+                    || dist(o.pos, pos) > dist(o.pos, b.pos)
+            });
+            let b = &mut self.bots[i];
+            b.heading = heading;
+            if inside && clear {
+                b.pos = pos;
+            }
+        }
+    }
+
+    fn connect(&mut self) {
+        let capture = self.scenario.docking.capture_distance;
+        let angle = self.scenario.docking.capture_angle_deg.to_radians();
+        for i in 0..self.bots.len() {
+            if !self.bots[i].front_on {
+                if let Some(j) = self.bots[i].front.take() {
+                    self.bots[j].rear = None;
+                }
+                continue;
+            }
+            if self.bots[i].front.is_some() {
+                continue;
+            }
+            let front = offset(&self.bots[i], RADIUS);
+            let partner = (0..self.bots.len()).find(|&j| {
+                let o = &self.bots[j];
+                j != i
+                    && o.rear.is_none()
+                    && dist(front, offset(o, -RADIUS)) < capture
+                    && wrap_angle(o.heading - self.bots[i].heading).abs() < angle
+            });
+            if let Some(j) = partner {
+                self.bots[i].front = Some(j);
+                self.bots[j].rear = Some(i);
+            }
+        }
+    }
+
+    /// IR distances from the shell, against other shells and the walls.
+    fn ir(&self, i: usize) -> Vec<Option<f64>> {
+        let b = &self.bots[i];
+        let range = self.scenario.robot.ir_range;
+        self.scenario
+            .robot
+            .ir_angles_deg
+            .iter()
+            .map(|deg| {
+                let a = b.heading + deg.to_radians();
+                let d = [a.cos(), a.sin()];
+                let o = [b.pos[0] + RADIUS * d[0], b.pos[1] + RADIUS * d[1]];
+                let mut best = f64::INFINITY;
+                for (j, other) in self.bots.iter().enumerate() {
+                    if j != i {
+                        best = best.min(ray_circle(o, d, other.pos, RADIUS));
+                    }
+                }
+                for (k, limit) in [(0, 0.0), (0, self.size[0]), (1, 0.0), (1, self.size[1])] {
+                    if d[k].abs() > 1e-12 {
+                        let t = (limit - o[k]) / d[k];
+                        if t >= 0.0 {
+                            best = best.min(t);
+                        }
+                    }
+                }
+                (best <= range).then_some(best)
+            })
+            .collect()
+    }
+
+    fn run_until(&mut self, seconds: f64, mut done: impl FnMut(&Self) -> bool) -> bool {
+        while self.time() < seconds {
+            self.step();
+            if done(self) {
+                return true;
+            }
+        }
+        false
+    }
+
+    fn all_moving(&self) -> bool {
+        self.brains
+            .iter()
+            .zip(&self.bots)
+            .all(|(b, bot)| bot.muted || b.state() == State::Snakebot)
+    }
+}
+
+fn offset(b: &Bot, along: f64) -> [f64; 2] {
+    [
+        b.pos[0] + along * b.heading.cos(),
+        b.pos[1] + along * b.heading.sin(),
+    ]
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Distance along a unit ray from `o` to a circle, infinite when it misses.
+fn ray_circle(o: [f64; 2], d: [f64; 2], c: [f64; 2], r: f64) -> f64 {
+    let oc = [o[0] - c[0], o[1] - c[1]];
+    let b = oc[0] * d[0] + oc[1] * d[1];
+    let q = oc[0] * oc[0] + oc[1] * oc[1] - r * r;
+    let disc = b * b - q;
+    if disc < 0.0 {
+        return f64::INFINITY;
+    }
+    let t = -b - disc.sqrt();
+    if t >= 0.0 { t } else { f64::INFINITY }
+}
+
+/// Checks a finished chain: IDs 0..n from the head, every module moving on one
+/// synchronised timer, and the physical order matching the IDs.
+fn assert_chain(h: &Harness, members: &[usize]) {
+    let head = members
+        .iter()
+        .copied()
+        .find(|&i| h.brains[i].module_id() == Some(0))
+        .expect("a head");
+    let mut ids: Vec<usize> = members
+        .iter()
+        .map(|&i| h.brains[i].module_id().unwrap())
+        .collect();
+    ids.sort_unstable();
+    assert_eq!(ids, (0..members.len()).collect::<Vec<_>>());
+    let t = h.time();
+    let clock = h.brains[head].gait().unwrap().chain_time(t);
+    for &i in members {
+        let b = &h.brains[i];
+        assert_eq!(b.state(), State::Snakebot);
+        assert_eq!(b.chain(), Some(head));
+        let gait = b.gait().unwrap();
+        assert_eq!(gait.size(), members.len());
+        assert!(
+            (gait.chain_time(t) - clock).abs() < 1e-9,
+            "robot {i} is off the chain's timer"
+        );
+        // Module k's front holds module k - 1's rear.
+        if let Some(ahead) = h.bots[i].front {
+            assert_eq!(h.brains[ahead].module_id().unwrap() + 1, gait.id());
+        } else {
+            assert_eq!(gait.id(), 0);
+        }
+    }
+}
+
+#[test]
+fn a_head_and_two_joiners_number_themselves_and_start_together() {
+    let mut h = Harness::new(&[(1.6, 0.7, 2.0), (1.0, 1.1, -0.5), (0.9, 0.3, 1.0)], 0, 1);
+    assert!(
+        h.run_until(180.0, Harness::all_moving),
+        "not started after {} s",
+        h.time()
+    );
+    assert_chain(&h, &[0, 1, 2]);
+    let welcomes: Vec<usize> = h
+        .log
+        .iter()
+        .filter_map(|(_, _, m)| match m {
+            Message::Welcome { id, .. } => Some(*id),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(welcomes.first(), Some(&1));
+    assert!(welcomes.contains(&2));
+    let starts: Vec<_> = h
+        .log
+        .iter()
+        .filter(|(_, _, m)| matches!(m, Message::Start { .. }))
+        .collect();
+    assert_eq!(starts.len(), 1, "one start, from the tail");
+    assert_eq!(h.brains[starts[0].1].module_id(), Some(2));
+    assert!(matches!(
+        starts[0].2,
+        Message::Start {
+            chain: 0,
+            size: 3,
+            ..
+        }
+    ));
+    // The head turned east before it asked.
+    assert!(h.bots[0].heading.abs() < 0.05);
+}
+
+#[test]
+fn a_silent_docker_is_replaced_by_another_replier() {
+    // Robot 1 is the closer replier, so it is chosen first; it then falls silent.
+    let mut h = Harness::new(&[(1.6, 0.7, 0.0), (1.3, 0.8, 0.0), (0.7, 0.4, 0.5)], 0, 2);
+    let chosen = h.run_until(30.0, |h| {
+        h.brains[1].docking().phase() == Phase::Approaching
+    });
+    assert!(chosen, "the closer replier was not chosen");
+    assert_eq!(
+        h.brains[2].docking().phase(),
+        Phase::Available,
+        "the other was released"
+    );
+    h.bots[1].muted = true;
+    let muted_at = h.time();
+    assert!(
+        h.run_until(200.0, Harness::all_moving),
+        "not started after {} s",
+        h.time()
+    );
+    assert_chain(&h, &[0, 2]);
+    let released_1 = h
+        .log
+        .iter()
+        .find(|(t, from, m)| *t > muted_at && *from == 0 && matches!(m, Message::Release { .. }));
+    let (t, _, _) = released_1.expect("the head released the silent docker");
+    let silence = h.scenario.docking.silence_timeout;
+    assert!(
+        *t - muted_at >= silence - 0.6 && *t - muted_at <= silence + 1.0,
+        "released after {} s",
+        t - muted_at
+    );
+}
+
+#[test]
+fn a_lone_initiator_gives_up_and_returns_to_the_swarm() {
+    let scenario = Scenario::corridor();
+    let mut d = Docking::new(DockingParams::from_scenario(&scenario), 4);
+    d.initiate(0.0);
+    assert_eq!(d.state(), Some(State::Initiating));
+    let dt = scenario.physics.control_step;
+    let mut sent = Vec::new();
+    let mut heading: f64 = 1.0;
+    let mut gave_up = None;
+    for k in 0..400 {
+        let p = Perception {
+            me: 4,
+            time: k as f64 * dt,
+            ir: &[None; 4],
+            heading,
+            pheromone: Sample::default(),
+            odometry: [0.0; 2],
+            front_docked: false,
+            rear_docked: false,
+            inbox: &[],
+        };
+        let mut a = Actuation::default();
+        let event = d.step(&p, &mut a);
+        heading = wrap_angle(heading + (a.right - a.left) / TRACK * dt);
+        sent.extend(a.messages.iter().map(|m| m.message));
+        if event == Some(DockingEvent::GaveUp) {
+            gave_up = Some(p.time);
+            break;
+        }
+    }
+    let t = gave_up.expect("the initiator gave up");
+    assert!(
+        t >= scenario.docking.reply_window,
+        "it waited the reply window"
+    );
+    assert!(heading.abs() < 0.05, "it faced east first");
+    assert!(sent.contains(&Message::DockRequest { chain: 4, size: 1 }));
+    assert!(
+        sent.contains(&Message::ChainSize { chain: 4, size: 1 }),
+        "an initiator alone counts 1"
+    );
+    assert_eq!(d.phase(), Phase::Idle);
+    assert_eq!((d.state(), d.chain(), d.module_id()), (None, None, None));
+    assert!(!d.controls_motion(), "the policy's swarming drives again");
+}
+
+#[test]
+fn a_module_that_leaves_tells_its_head_which_shrinks_its_size() {
+    let mut h = Harness::new(&[(1.6, 0.7, 0.0), (1.1, 0.9, 0.0), (0.8, 0.3, 0.0)], 0, 3);
+    assert!(h.run_until(180.0, Harness::all_moving));
+    let tail = (0..3)
+        .find(|&i| h.brains[i].module_id() == Some(2))
+        .unwrap();
+    // Drive the tail's protocol directly through the entry point the hormone uses.
+    let mut d = h.brains[tail].docking().clone();
+    d.leave();
+    let mut a = Actuation::default();
+    let p = Perception {
+        me: tail,
+        time: h.time(),
+        ir: &[None; 4],
+        heading: 0.0,
+        pheromone: Sample::default(),
+        odometry: [0.0; 2],
+        front_docked: true,
+        rear_docked: false,
+        inbox: &[],
+    };
+    d.step(&p, &mut a);
+    assert!(!a.front_connector, "leaving releases the front connector");
+    assert!(
+        a.messages
+            .iter()
+            .any(|m| m.to.is_none() && m.message == Message::Left { chain: 0, id: 2 })
+    );
+    let mut head = h.brains[0].docking().clone();
+    let heard = [Received {
+        from: tail,
+        addressed: false,
+        message: Message::Left { chain: 0, id: 2 },
+        strength_dbm: -20.0,
+    }];
+    let p = Perception {
+        me: 0,
+        front_docked: false,
+        rear_docked: true,
+        inbox: &heard,
+        ..p
+    };
+    let event = head.step(&p, &mut Actuation::default());
+    assert_eq!(event, Some(DockingEvent::ModuleLeft { chain: 0, id: 2 }));
+    assert_eq!(head.chain_size(), 2);
+    assert_eq!(head.gait().unwrap().size(), 2);
+}
+
+/// `n` robots scattered over a 1.5 m x 1.2 m patch, at least 15 cm apart.
+fn scatter(n: usize, seed: u64) -> Vec<(f64, f64, f64)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut poses: Vec<(f64, f64, f64)> = Vec::new();
+    while poses.len() < n {
+        let p = (
+            rng.random_range(0.8..2.3),
+            rng.random_range(0.15..1.35),
+            rng.random_range(-3.1..3.1),
+        );
+        if poses.iter().all(|q| dist([p.0, p.1], [q.0, q.1]) > 0.15) {
+            poses.push(p);
+        }
+    }
+    poses
+}
+
+#[test]
+fn six_scattered_robots_assemble_into_one_snakebot() {
+    for seed in 1..=4 {
+        let poses = scatter(6, seed);
+        // The world would pick an initiator; the easternmost leaves the chain room
+        // to grow west behind it.
+        let initiator = (0..6)
+            .max_by(|&a, &b| poses[a].0.total_cmp(&poses[b].0))
+            .unwrap();
+        let mut h = Harness::new(&poses, initiator, seed);
+        let done = h.run_until(300.0, Harness::all_moving);
+        let states: Vec<_> = h
+            .brains
+            .iter()
+            .map(|b| (b.state(), b.module_id()))
+            .collect();
+        assert!(
+            done,
+            "seed {seed}: not assembled after {} s: {states:?}",
+            h.time()
+        );
+        assert_chain(&h, &[0, 1, 2, 3, 4, 5]);
+        eprintln!(
+            "seed {seed}: a 6-module Snakebot moved off at {:.1} s",
+            h.time()
+        );
+    }
+}
