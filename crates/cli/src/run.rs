@@ -82,6 +82,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     let seed = args.seed.unwrap_or(scenario.seed);
     let mut world = World::new(Arc::new(scenario), seed);
+    // The controller is in the scenario, which --controller has already set.
 
     let bar = progress_bar(seconds.round() as u64, "sim s");
     let started = Instant::now();
@@ -157,6 +158,15 @@ fn print_human(s: &Summary) {
         None => println!("  cleared          no robot cleared all obstacles"),
     }
     println!("  easternmost      x = {:.2} m", o.max_x);
+    if o.docking_events > 0 {
+        let first = o.first_snakebot_s.map_or(String::from("none moved"), |t| {
+            format!("the first moved after {t:.1} s")
+        });
+        println!(
+            "  Snakebots        {} formed, largest {} modules, {} docks; {first}",
+            o.snakebots_formed, o.max_snakebot_size, o.docking_events
+        );
+    }
     println!("  fitness (Eq. 2)  {}", o.fitness);
     if o.robots_escaped > 0 {
         println!(

@@ -25,8 +25,17 @@ pub struct Metrics {
     pub cleared_at: Vec<Option<f64>>,
     /// The easternmost x any robot's centre has reached.
     pub max_x: f64,
+    /// Per robot, the easternmost x its centre has reached.
+    pub reached_x: Vec<f64>,
     /// Per robot, whether it has ever been found outside the arena.
     pub escaped: Vec<bool>,
+    /// Snakebots that started moving: heads that entered state 1.
+    pub snakebots_formed: usize,
+    /// Modules of the largest moving Snakebot seen.
+    pub max_snakebot_size: usize,
+    /// When the first Snakebot started moving.
+    pub first_snakebot_at: Option<f64>,
+    moving: Vec<bool>,
 }
 
 impl Metrics {
@@ -51,13 +60,56 @@ impl Metrics {
             visited_at: vec![None; arena.checkpoints.len()],
             cleared_at: vec![None; robots],
             max_x: f64::NEG_INFINITY,
+            reached_x: vec![f64::NEG_INFINITY; robots],
             escaped: vec![false; robots],
+            snakebots_formed: 0,
+            max_snakebot_size: 0,
+            first_snakebot_at: None,
+            moving: vec![false; robots],
         }
+    }
+
+    /// Looks at the chains at `time`: per robot, whether it moves as part of a
+    /// Snakebot (state 1) and whose rear its front connector holds.
+    pub fn observe_chains(
+        &mut self,
+        time: f64,
+        robots: impl Iterator<Item = (bool, Option<usize>)>,
+    ) {
+        let (moving, docked_to): (Vec<bool>, Vec<Option<usize>>) = robots.unzip();
+        for (i, &m) in moving.iter().enumerate() {
+            // A head is a moving module that holds nobody's rear.
+            if m && !self.moving[i] && docked_to[i].is_none() {
+                self.snakebots_formed += 1;
+                self.first_snakebot_at.get_or_insert(time);
+            }
+        }
+        // Each moving head's chain: follow the docks back from every module.
+        for i in 0..moving.len() {
+            if !moving[i] || docked_to[i].is_some() {
+                continue;
+            }
+            let size = (0..moving.len())
+                .filter(|&j| {
+                    let mut k = j;
+                    for _ in 0..moving.len() {
+                        match docked_to[k] {
+                            Some(next) => k = next,
+                            None => break,
+                        }
+                    }
+                    k == i && moving[j]
+                })
+                .count();
+            self.max_snakebot_size = self.max_snakebot_size.max(size);
+        }
+        self.moving = moving;
     }
 
     /// Looks at robot `robot`'s centre at `time`.
     pub fn observe(&mut self, time: f64, robot: usize, [x, y, z]: [f64; 3]) {
         self.max_x = self.max_x.max(x);
+        self.reached_x[robot] = self.reached_x[robot].max(x);
         // A centre more than a shell's width outside the floor or below it has left
         // the arena: through a wall, or through the floor.
         let margin = 0.05;
@@ -150,4 +202,12 @@ pub struct Outcome {
     pub max_x: f64,
     /// Robots found outside the arena at any time (a physics failure; 0 expected).
     pub robots_escaped: usize,
+    /// Snakebots that started moving.
+    pub snakebots_formed: usize,
+    /// Modules of the largest moving Snakebot.
+    pub max_snakebot_size: usize,
+    /// When the first Snakebot started moving, seconds.
+    pub first_snakebot_s: Option<f64>,
+    /// Docks made: a front connector catching a rear one.
+    pub docking_events: usize,
 }

@@ -60,12 +60,14 @@ pub struct PheromoneGrid {
 }
 
 impl PheromoneGrid {
-    /// An empty field over the arena's floor, for robots of radius `robot_radius`.
+    /// An empty field over the arena's floor, for robots whose centres keep at
+    /// least `clearance` from walls (their radius plus the distance at which they
+    /// turn away).
     ///
-    /// A cell whose centre lies within `robot_radius` of a wall is counted as wall:
-    /// no robot's centre ever stands there, so it would never be marked, and robots
+    /// A cell whose centre lies closer to a wall than that counts as wall: no
+    /// robot's centre stands there, so it would never be marked, and robots
     /// following the gradient would press forever against the wall toward it.
-    pub fn new(spec: &PheromoneSpec, arena: &Arena, robot_radius: f64) -> Self {
+    pub fn new(spec: &PheromoneSpec, arena: &Arena, clearance: f64) -> Self {
         let nx = (arena.length / spec.cell).ceil() as usize;
         let ny = (arena.width / spec.cell).ceil() as usize;
         let centre =
@@ -73,7 +75,7 @@ impl PheromoneGrid {
         let obstacles = arena.obstacles();
         let mut wall = vec![false; nx * ny];
         let unreachable =
-            |x: f64, y: f64| arena.walls.iter().any(|w| w.distance(x, y) <= robot_radius);
+            |x: f64, y: f64| arena.walls.iter().any(|w| w.distance(x, y) <= clearance);
         for j in 0..ny {
             for i in 0..nx {
                 let (x, y) = centre(i, j);
@@ -294,7 +296,7 @@ mod tests {
         s.pheromone.diffusion = diffusion;
         let arena = Arena::new(&s);
         (
-            PheromoneGrid::new(&s.pheromone, &arena, s.robot.diameter / 2.0),
+            PheromoneGrid::new(&s.pheromone, &arena, s.wall_clearance()),
             arena,
         )
     }

@@ -310,10 +310,15 @@ impl Physics {
         self.robots[i].rear
     }
 
-    /// With robot `b`'s front electromagnet on: docks it to the first robot whose
-    /// free rear connector is within the capture distance and which faces within
-    /// the capture angle of `b`. Returns that robot.
-    pub fn try_dock(&mut self, b: usize) -> Option<usize> {
+    /// Switches robot `b`'s front electromagnet. On and free, it catches the first
+    /// robot whose free rear connector is within the capture distance and which
+    /// faces within the capture angle of `b`, and returns that robot; off, it
+    /// releases whatever it holds.
+    pub fn set_front_connector(&mut self, b: usize, on: bool) -> Option<usize> {
+        if !on {
+            self.undock(b);
+            return None;
+        }
         if self.robots[b].front.is_some() {
             return None;
         }
@@ -368,7 +373,7 @@ impl Physics {
     }
 
     /// Releases whatever robot `b`'s front connector holds.
-    pub fn undock(&mut self, b: usize) {
+    fn undock(&mut self, b: usize) {
         if let Some((a, handle)) = self.robots[b].front.take() {
             self.world.remove_impulse_joint(handle);
             self.robots[a].rear = None;

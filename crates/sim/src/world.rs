@@ -12,7 +12,7 @@ use crate::pheromone::PheromoneGrid;
 use crate::physics::{Physics, Pose};
 use crate::radio::{Radio, Received};
 use crate::robot::swarm::SwarmParams;
-use crate::robot::{Actuation, Brain, Perception, State, SwarmBrain};
+use crate::robot::{Actuation, AssembleBrain, Brain, Perception, State, SwarmBrain};
 use crate::scenario::{ControllerKind, Scenario};
 use crate::seed;
 
@@ -25,12 +25,17 @@ pub struct RobotView {
     pub state: State,
     /// The robot whose rear its front connector holds.
     pub docked_to: Option<usize>,
+    /// The chain it belongs to (named by its head) and its module ID there.
+    pub module: Option<(usize, usize)>,
+    /// What its brain is doing within its state.
+    pub activity: &'static str,
 }
 
 /// Everything that changes during a trial. Built from a shared, immutable
 /// [`Scenario`] and a seed; advanced one control step at a time.
 pub struct World {
     scenario: Arc<Scenario>,
+    controller: ControllerKind,
     arena: Arena,
     seed: u64,
     physics: Physics,
@@ -58,15 +63,29 @@ impl World {
         let arena = Arena::new(&scenario);
         let starts = start_poses(&scenario, seed);
         let physics = Physics::new(&scenario, &arena, &starts);
-        let pheromone =
-            PheromoneGrid::new(&scenario.pheromone, &arena, scenario.robot.diameter / 2.0);
+        let pheromone = PheromoneGrid::new(&scenario.pheromone, &arena, scenario.wall_clearance());
         let n = starts.len();
+        // The assemble controller's fixed rule: the robot nearest the middle of the
+        // start area's east edge initiates, so that its chain, which grows west
+        // behind it, has room on both sides.
+        let edge = (
+            scenario.start.x[1],
+            (scenario.start.y[0] + scenario.start.y[1]) / 2.0,
+        );
+        let to_edge = |i: usize| (starts[i].0 - edge.0).hypot(starts[i].1 - edge.1);
+        let initiator = (0..n).min_by(|&a, &b| to_edge(a).total_cmp(&to_edge(b)));
         let brains = (0..n)
             .map(|i| -> Box<dyn Brain> {
                 let brain_seed = seed::derive(seed, seed::stream::BRAIN + i as u64);
                 match controller {
                     ControllerKind::Swarm => Box::new(SwarmBrain::new(
                         SwarmParams::from_scenario(&scenario),
+                        brain_seed,
+                    )),
+                    ControllerKind::Assemble => Box::new(AssembleBrain::new(
+                        &scenario,
+                        i,
+                        Some(i) == initiator,
                         brain_seed,
                     )),
                 }
@@ -77,6 +96,7 @@ impl World {
         let mut world = Self {
             ir: vec![None; scenario.robot.ir_angles_deg.len()],
             radio,
+            controller,
             inboxes: vec![Vec::new(); n],
             odometry: vec![[0.0; 2]; n],
             docking_events: 0,
@@ -178,12 +198,12 @@ impl World {
     /// Carries out robot `i`'s actuation: wheels, connector, actuators, radio.
     fn actuate(&mut self, i: usize, act: &Actuation) {
         self.physics.set_wheel_speeds(i, act.left, act.right);
-        if act.front_connector {
-            if self.physics.front_partner(i).is_none() && self.physics.try_dock(i).is_some() {
-                self.docking_events += 1;
-            }
-        } else {
-            self.physics.undock(i);
+        if self
+            .physics
+            .set_front_connector(i, act.front_connector)
+            .is_some()
+        {
+            self.docking_events += 1;
         }
         self.physics.set_pitch(i, act.pitch);
         self.radio.send(i, &act.messages);
@@ -211,9 +231,17 @@ impl World {
                 pose,
                 state: self.brains[i].state(),
                 docked_to: self.physics.front_partner(i),
+                module: self.brains[i].chain().zip(self.brains[i].module_id()),
+                activity: self.brains[i].activity(),
             });
             self.metrics.observe(time, i, pose.position);
         }
+        self.metrics.observe_chains(
+            time,
+            self.robots
+                .iter()
+                .map(|r| (r.state == State::Snakebot, r.docked_to)),
+        );
     }
 
     /// The trial's outcome so far.
@@ -222,7 +250,7 @@ impl World {
         Outcome {
             scenario: self.scenario.name.clone(),
             seed: self.seed,
-            controller: self.scenario.controller.to_string(),
+            controller: self.controller.to_string(),
             simulated_s: self.time(),
             robots: self.robots.len(),
             checkpoints_visited: m.checkpoints_visited(),
@@ -232,6 +260,10 @@ impl World {
             fitness: m.fitness(),
             max_x: m.max_x,
             robots_escaped: m.escaped.iter().filter(|e| **e).count(),
+            snakebots_formed: m.snakebots_formed,
+            max_snakebot_size: m.max_snakebot_size,
+            first_snakebot_s: m.first_snakebot_at,
+            docking_events: self.docking_events,
         }
     }
 }

@@ -4,34 +4,25 @@ use snakeswarm_sim::arena::Arena;
 use snakeswarm_sim::physics::Physics;
 use snakeswarm_sim::scenario::{Scenario, WallKind, WallSpec};
 
-/// An open floor 6 m x 3 m and one robot; `walls` added across it.
+mod common;
+
 fn open_floor(walls: Vec<WallSpec>) -> (Scenario, Arena) {
-    let mut s = Scenario::corridor();
-    s.arena.length = 8.0;
-    s.arena.width = 8.0;
-    s.arena.walls = walls;
-    s.start.robots = 1;
-    s.validate().unwrap();
-    let arena = Arena::new(&s);
-    (s, arena)
+    common::floor(8.0, 8.0, walls)
 }
 
-fn settle(p: &mut Physics, seconds: f64, control_step: f64) {
-    for _ in 0..(seconds / control_step).round() as usize {
-        p.step();
-    }
+fn settle(p: &mut Physics, seconds: f64, s: &Scenario) {
+    common::run(p, s, seconds)
 }
 
 #[test]
 fn equal_wheel_speeds_drive_straight() {
     let (s, arena) = open_floor(vec![]);
-    let dt = s.physics.control_step;
     for heading in [0.0_f64, 0.7, -2.0] {
         let mut p = Physics::new(&s, &arena, &[(4.0, 4.0, heading)]);
-        settle(&mut p, 0.5, dt);
+        settle(&mut p, 0.5, &s);
         let start = p.pose(0);
         p.set_wheel_speeds(0, s.robot.max_speed, s.robot.max_speed);
-        settle(&mut p, 20.0, dt);
+        settle(&mut p, 20.0, &s);
         let end = p.pose(0);
         let (dx, dy) = (
             end.position[0] - start.position[0],
@@ -54,7 +45,7 @@ fn opposite_wheel_speeds_turn_on_the_spot() {
     let (s, arena) = open_floor(vec![]);
     let dt = s.physics.control_step;
     let mut p = Physics::new(&s, &arena, &[(4.0, 4.0, 0.0)]);
-    settle(&mut p, 0.5, dt);
+    settle(&mut p, 0.5, &s);
     let start = p.pose(0);
     let v = s.robot.max_speed;
     p.set_wheel_speeds(0, -v, v);
@@ -92,7 +83,7 @@ fn ir_rays_report_the_distance_to_a_wall() {
     let face = wall_x - 0.05;
     for gap in [0.01, 0.03, 0.05] {
         let mut p = Physics::new(&s, &arena, &[(face - r - gap, 4.0, 0.0)]);
-        settle(&mut p, 0.3, s.physics.control_step);
+        settle(&mut p, 0.3, &s);
         let pose = p.pose(0);
         let gap_now = face - r - pose.position[0];
         let mut ir = vec![None; s.robot.ir_angles_deg.len()];
@@ -115,7 +106,7 @@ fn ir_rays_report_the_distance_to_a_wall() {
     }
     // Out of range: nothing seen.
     let mut p = Physics::new(&s, &arena, &[(face - r - 0.2, 4.0, 0.0)]);
-    settle(&mut p, 0.1, s.physics.control_step);
+    settle(&mut p, 0.1, &s);
     let mut ir = vec![None; s.robot.ir_angles_deg.len()];
     p.ir(0, &mut ir);
     assert!(ir.iter().all(Option::is_none), "{ir:?}");

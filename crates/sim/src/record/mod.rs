@@ -38,8 +38,8 @@ pub fn scene(world: &World) -> SnapshotScene {
             radius,
             state: r.state.number(),
             impatience: None,
-            head: false,
-            linked_to: None,
+            head: r.module.is_some_and(|(_, id)| id == 0),
+            linked_to: r.docked_to,
         })
         .collect();
     let grid = world.pheromone();

@@ -133,6 +133,21 @@ pub enum Phase {
     Snakebot,
 }
 
+impl Phase {
+    /// The phase's name in lower case.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Idle => "idle",
+            Self::Available => "available",
+            Self::Answered => "answered",
+            Self::Approaching => "approaching",
+            Self::Waiting => "waiting",
+            Self::Passive => "passive",
+            Self::Snakebot => "snakebot",
+        }
+    }
+}
+
 /// One robot's part in the reconfiguration protocol.
 #[derive(Clone, Debug)]
 pub struct Docking {
@@ -188,8 +203,8 @@ struct Wait {
 enum WaitStage {
     /// The initiator turns east first, so the Snakebot faces along the corridor.
     Facing,
-    /// Request sent; collecting answers until `until`.
-    Requesting { until: f64 },
+    /// Request number `attempt` sent; collecting answers until `until`.
+    Requesting { until: f64, attempt: usize },
     /// Guiding the chosen docker.
     Guiding {
         docker: RobotId,
@@ -376,7 +391,7 @@ impl Docking {
             Role::Waiting(w) => self.step_waiting(p, a, w),
             Role::Passive { welcoming } => self.step_passive(p, a, welcoming),
             Role::Snakebot(g) => {
-                g.actuate(p.time, a);
+                g.actuate(p.time, p.heading, a);
                 (Role::Snakebot(g), None)
             }
         };
@@ -603,6 +618,10 @@ impl Docking {
     // ---- Waiting robot ---------------------------------------------------------------
 
     fn request(&mut self, time: f64) -> Wait {
+        self.request_attempt(time, 1)
+    }
+
+    fn request_attempt(&mut self, time: f64, attempt: usize) -> Wait {
         let chain = self.chain.unwrap_or(self.me);
         self.queue(
             None,
@@ -613,7 +632,7 @@ impl Docking {
         );
         let until = time + self.params.spec.reply_window;
         Wait {
-            stage: WaitStage::Requesting { until },
+            stage: WaitStage::Requesting { until, attempt },
             candidates: Vec::new(),
         }
     }
@@ -663,7 +682,9 @@ impl Docking {
                 }
                 (Role::Waiting(w), None)
             }
-            WaitStage::Requesting { until } if p.time >= until => self.requests_ended(p, w),
+            WaitStage::Requesting { until, attempt } if p.time >= until => {
+                self.requests_ended(p, w, attempt)
+            }
             WaitStage::Requesting { .. } => (Role::Waiting(w), None),
             WaitStage::Guiding {
                 docker,
@@ -702,9 +723,15 @@ impl Docking {
         }
     }
 
-    /// The reply window closed: guide the closest replier, or, with nobody, give up
-    /// (a lone head) or start the Snakebot (a tail).
-    fn requests_ended(&mut self, p: &Perception, w: Wait) -> (Role, Option<DockingEvent>) {
+    /// The reply window closed: guide the closest replier, or, with nobody, ask
+    /// again, and after the last attempt give up (a lone head) or start the
+    /// Snakebot (a tail).
+    fn requests_ended(
+        &mut self,
+        p: &Perception,
+        w: Wait,
+        attempt: usize,
+    ) -> (Role, Option<DockingEvent>) {
         if !w.candidates.is_empty() {
             let chain = self.chain.unwrap_or(self.me);
             let chosen = strongest(&w.candidates);
@@ -712,6 +739,12 @@ impl Docking {
                 self.queue(Some(other), Message::Release { chain });
             }
             return (Role::Waiting(self.choose_docker(p.time, w)), None);
+        }
+        if attempt < self.params.spec.request_attempts {
+            return (
+                Role::Waiting(self.request_attempt(p.time, attempt + 1)),
+                None,
+            );
         }
         if self.chain_size <= 1 {
             self.chain = None;
@@ -794,7 +827,7 @@ impl Docking {
                     let id = self.module_id.unwrap_or(0);
                     self.chain_size = size;
                     let gait = Gait::new(self.params.gait.clone(), id, size, t0, clock_offset);
-                    gait.actuate(p.time, a);
+                    gait.actuate(p.time, p.heading, a);
                     return (
                         Role::Snakebot(gait),
                         Some(DockingEvent::Started { chain, id, size }),
@@ -859,7 +892,6 @@ fn hold_still(a: &mut Actuation, front: bool) {
     a.left = 0.0;
     a.right = 0.0;
     a.pitch = 0.0;
-    a.yaw = 0.0;
     a.front_connector = front;
 }
 

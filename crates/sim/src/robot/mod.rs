@@ -74,10 +74,9 @@ pub struct Actuation {
     /// Whether the front electromagnet is on: it docks to a rear connector that
     /// comes close and aligned, and switching it off releases that dock.
     pub front_connector: bool,
-    /// Target angle of the front (pitch) actuator, radians, positive nose-up.
+    /// Target angle of the front (pitch) actuator, radians, positive nose-up. (The
+    /// rear, yaw, actuator stays locked straight, as in the paper's Snakebot.)
     pub pitch: f64,
-    /// Target angle of the rear (yaw) actuator, radians, positive left.
-    pub yaw: f64,
     /// Messages to send; they arrive at the next step.
     pub messages: Vec<Outgoing>,
 }
@@ -96,6 +95,11 @@ pub trait Brain: Send {
     /// The robot's module ID in its chain, counted from the head (0).
     fn module_id(&self) -> Option<usize> {
         None
+    }
+    /// A word for what the brain is doing within its state (e.g. "approaching"),
+    /// for timelines and debugging.
+    fn activity(&self) -> &'static str {
+        ""
     }
 }
 

@@ -79,14 +79,15 @@ impl Gait {
         self.size = size;
     }
 
-    /// Drives the module for one step at its own clock's `time`: Equation 1 on the
-    /// pitch, yaw locked straight, wheels at the gait's speed, and the front connector
-    /// held on everywhere but at the head.
-    pub fn actuate(&self, time: f64, a: &mut Actuation) {
+    /// Drives the module for one step at its own clock's `time` and compass
+    /// `heading`: Equation 1 on the pitch, the front connector held on everywhere
+    /// but at the head, and the wheels at the gait's speed, each module turning
+    /// them a little apart to steer the chain east, the way it was set off.
+    pub fn actuate(&self, time: f64, heading: f64, a: &mut Actuation) {
         a.pitch = pitch_target(&self.spec, self.id, self.size, self.chain_time(time));
-        a.yaw = 0.0;
-        a.left = self.spec.wheel_speed;
-        a.right = self.spec.wheel_speed;
+        let steer = self.spec.steer_gain * super::wrap_angle(-heading);
+        a.left = self.spec.wheel_speed - steer;
+        a.right = self.spec.wheel_speed + steer;
         a.front_connector = !self.is_head();
     }
 }
@@ -146,14 +147,17 @@ mod tests {
         let g = Gait::new(s.clone(), 2, 4, 10.0, 0.5);
         assert!((g.chain_time(9.5) - 0.0).abs() < 1e-12);
         let mut a = Actuation::default();
-        g.actuate(11.5, &mut a);
+        g.actuate(11.5, 0.0, &mut a);
         assert_eq!(a.pitch, pitch_target(&s, 2, 4, 2.0));
         assert_eq!(
-            (a.yaw, a.left, a.right),
-            (0.0, s.wheel_speed, s.wheel_speed)
+            (a.left, a.right),
+            (s.wheel_speed, s.wheel_speed),
+            "facing east: no steering"
         );
         assert!(a.front_connector);
-        Gait::new(s, 0, 4, 0.0, 0.0).actuate(1.0, &mut a);
+        g.actuate(11.5, 0.3, &mut a);
+        assert!(a.left > a.right, "heading north of east, it turns right");
+        Gait::new(s, 0, 4, 0.0, 0.0).actuate(1.0, 0.0, &mut a);
         assert!(!a.front_connector, "the head's front is free");
     }
 }

@@ -57,6 +57,9 @@ pub struct Scenario {
 pub enum ControllerKind {
     /// Pheromone-based swarming only (§3.1).
     Swarm,
+    /// One fixed robot initiates and the whole swarm assembles one Snakebot, which
+    /// then moves (§3.2, §3.3), with no hormone deciding anything.
+    Assemble,
 }
 
 impl std::str::FromStr for ControllerKind {
@@ -64,7 +67,10 @@ impl std::str::FromStr for ControllerKind {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "swarm" => Ok(Self::Swarm),
-            other => Err(format!("unknown controller `{other}` (known: swarm)")),
+            "assemble" => Ok(Self::Assemble),
+            other => Err(format!(
+                "unknown controller `{other}` (known: swarm, assemble)"
+            )),
         }
     }
 }
@@ -73,6 +79,7 @@ impl std::fmt::Display for ControllerKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             Self::Swarm => "swarm",
+            Self::Assemble => "assemble",
         })
     }
 }
@@ -262,8 +269,11 @@ pub struct SwarmSpec {
 #[serde(deny_unknown_fields)]
 pub struct DockingSpec {
     /// Seconds a robot with a free rear connector waits for replies to its request
-    /// before it decides that no robot is available.
+    /// before it asks again or decides that no robot is available.
     pub reply_window: f64,
+    /// Requests without any reply before a robot decides that no robot is
+    /// available (a lost or badly timed request is not the end of a chain).
+    pub request_attempts: usize,
     /// Seconds between the waiting robot's guide messages to its docker (the keep-alive).
     pub guide_interval: f64,
     /// Seconds without a message from the other side that count as a lost link.
@@ -303,6 +313,9 @@ pub struct SnakebotSpec {
     pub ids_from_tail: bool,
     /// Wheel rim speed of every module while the chain moves, m/s.
     pub wheel_speed: f64,
+    /// Wheel-speed difference per radian of heading error that steers the chain
+    /// east, m/s per rad.
+    pub steer_gain: f64,
     /// Stiffness of the pitch and yaw position motors.
     pub motor_stiffness: f64,
     /// Damping of the pitch and yaw position motors.
@@ -359,6 +372,12 @@ impl Scenario {
     /// The scenario as TOML, every value resolved, to start a new one from.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a scenario always serialises")
+    }
+
+    /// How close a swarming robot's centre comes to a wall: its radius plus the
+    /// distance at which it turns away.
+    pub fn wall_clearance(&self) -> f64 {
+        self.robot.diameter / 2.0 + self.swarm.avoid_distance
     }
 
     /// The number of control steps in one trial of `seconds` simulated seconds.

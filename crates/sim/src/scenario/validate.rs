@@ -302,6 +302,9 @@ impl Scenario {
 
         let d = &self.docking;
         positive("docking.reply_window", d.reply_window)?;
+        if d.request_attempts == 0 {
+            return Err(invalid("docking.request_attempts", "must be at least 1"));
+        }
         positive("docking.guide_interval", d.guide_interval)?;
         positive("docking.silence_timeout", d.silence_timeout)?;
         positive("docking.dock_timeout", d.dock_timeout)?;
@@ -352,6 +355,7 @@ impl Scenario {
                 "must be within robot.max_speed",
             ));
         }
+        non_negative("snakebot.steer_gain", g.steer_gain)?;
         positive("snakebot.motor_stiffness", g.motor_stiffness)?;
         non_negative("snakebot.motor_damping", g.motor_damping)?;
         Ok(())

@@ -1,0 +1,33 @@
+//! Helpers the physics tests share.
+#![allow(dead_code)]
+
+use snakeswarm_sim::arena::Arena;
+use snakeswarm_sim::physics::Physics;
+use snakeswarm_sim::scenario::{Scenario, WallSpec};
+
+/// The corridor's robots and physics on an open floor of `length` x `width`
+/// metres with `walls` across it.
+pub fn floor(length: f64, width: f64, walls: Vec<WallSpec>) -> (Scenario, Arena) {
+    let mut s = Scenario::corridor();
+    s.arena.length = length;
+    s.arena.width = width;
+    s.arena.walls = walls;
+    s.start.x = [0.0, 0.2];
+    s.start.y = [0.0, 0.2];
+    s.start.robots = 1;
+    s.validate().unwrap();
+    let arena = Arena::new(&s);
+    (s, arena)
+}
+
+/// Steps `p` for `seconds` of simulated time.
+pub fn run(p: &mut Physics, s: &Scenario, seconds: f64) {
+    for _ in 0..(seconds / s.physics.control_step).round() as usize {
+        p.step();
+    }
+}
+
+/// Distance between two points.
+pub fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}

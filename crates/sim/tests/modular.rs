@@ -1,0 +1,107 @@
+//! The modular robot in physics: a single robot cannot climb a low wall, and the
+//! `assemble` controller builds a Snakebot of the whole swarm that climbs both low
+//! walls and is stopped by the high ones.
+
+mod common;
+
+use std::sync::Arc;
+
+use snakeswarm_sim::arena::{Arena, BoxKind};
+use snakeswarm_sim::physics::Physics;
+use snakeswarm_sim::scenario::{ControllerKind, WallKind};
+use snakeswarm_sim::{Scenario, World};
+
+#[test]
+fn a_single_robot_driven_at_the_low_wall_never_crosses_it() {
+    let corridor = Scenario::corridor();
+    let low = corridor
+        .arena
+        .walls
+        .iter()
+        .find(|w| w.kind == WallKind::Low)
+        .unwrap()
+        .clone();
+    let (s, arena) = common::floor(low.x + 2.0, 1.0, vec![low.clone()]);
+    for (y, heading) in [(0.5, 0.0), (0.3, 0.3), (0.7, -0.3), (0.5, 0.6), (0.2, 0.0)] {
+        let mut p = Physics::new(&s, &arena, &[(low.x - 0.4, y, heading)]);
+        p.set_wheel_speeds(0, s.robot.max_speed, s.robot.max_speed);
+        let mut max_x: f64 = 0.0;
+        for _ in 0..(30.0 / s.physics.control_step) as usize {
+            p.step();
+            max_x = max_x.max(p.pose(0).position[0]);
+        }
+        assert!(
+            max_x < low.x - low.thickness / 2.0,
+            "from y {y}, heading {heading}: reached x = {max_x}"
+        );
+        assert!(
+            max_x > low.x - low.thickness / 2.0 - 0.06,
+            "it did drive into the wall: x = {max_x}"
+        );
+    }
+}
+
+#[test]
+fn the_assembled_snakebot_climbs_both_low_walls_and_stops_at_the_high_walls() {
+    let scenario = Arc::new(Scenario::corridor());
+    let seeds = [1u64, 2, 3, 4, 5];
+    let outcomes: Vec<_> = std::thread::scope(|s| {
+        let runs: Vec<_> = seeds
+            .iter()
+            .map(|&seed| {
+                let scenario = scenario.clone();
+                s.spawn(move || {
+                    let mut w = World::with_controller(scenario, seed, ControllerKind::Assemble);
+                    w.run_until(750.0, |_| {});
+                    (w.outcome(), w.metrics().reached_x.clone())
+                })
+            })
+            .collect();
+        runs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let arena = Arena::new(&scenario);
+    let last_low = arena
+        .obstacles()
+        .iter()
+        .rfind(|w| w.kind == BoxKind::Low)
+        .unwrap()
+        .x_max;
+    let first_high = arena
+        .obstacles()
+        .iter()
+        .find(|w| w.kind == BoxKind::High)
+        .unwrap()
+        .x_min;
+    let mut whole = 0;
+    for (o, reached) in &outcomes {
+        assert_eq!(
+            o.robots_escaped, 0,
+            "seed {}: a robot left the arena",
+            o.seed
+        );
+        assert_eq!(
+            o.robots_cleared, 0,
+            "seed {}: a Snakebot passed the high walls",
+            o.seed
+        );
+        if o.max_snakebot_size == 15 && reached.iter().all(|&x| x > last_low) {
+            whole += 1;
+            assert!(
+                o.max_x > first_high - 0.3,
+                "seed {}: the Snakebot stopped at x = {}, short of the high walls",
+                o.seed,
+                o.max_x
+            );
+        }
+    }
+    // The chain is physical: now and then the last docker wedges itself between
+    // the chain and a wall and the tail never starts (1 seed in 6 when measured).
+    let summary: Vec<_> = outcomes
+        .iter()
+        .map(|(o, _)| (o.seed, o.max_snakebot_size, o.max_x))
+        .collect();
+    assert!(
+        whole >= 4,
+        "only {whole} of 5 seeds carried all 15 robots over both low walls: {summary:?}"
+    );
+}
