@@ -45,6 +45,8 @@ struct Cell {
     seeds: u64,
     /// Median time to cross among the seeds that crossed, seconds.
     median_cross_s: Option<f64>,
+    /// Median speed of the chain's centre over the trial, m/s.
+    median_speed_m_s: f64,
 }
 
 /// Runs `snakeswarm climb`.
@@ -94,12 +96,15 @@ pub fn climb_table(args: ClimbArgs) -> Result<()> {
         .map(|(t, o)| {
             let mut times: Vec<f64> = o.iter().filter_map(|o| o.crossed_at_s).collect();
             times.sort_by(f64::total_cmp);
+            let mut speeds: Vec<f64> = o.iter().map(|o| o.speed).collect();
+            speeds.sort_by(f64::total_cmp);
             Cell {
                 length: t[0].0,
                 height_cm: t[0].1,
                 crossed: times.len(),
                 seeds: args.seeds,
                 median_cross_s: (!times.is_empty()).then(|| times[times.len() / 2]),
+                median_speed_m_s: speeds[speeds.len() / 2],
             }
         })
         .collect();

@@ -1,40 +1,55 @@
 //! `cargo bench -p snakeswarm-sim`: the cost of one control step of the default
-//! corridor trial with the swarm controller, on one thread.
+//! corridor trial with the swarm controller, and of a 15-module Snakebot crawling,
+//! on one thread.
 //!
-//! Plain timing rather than a statistics framework, to keep the build light; the
+//! Plain timing rather than a statistics framework, to keep the build light; each
 //! figure is the median of several batches after a warm-up, so a busy moment of
 //! the machine does not decide it.
 
 use std::sync::Arc;
 use std::time::Instant;
 
+use snakeswarm_sim::climb::climb;
 use snakeswarm_sim::{Scenario, World};
+
+/// Median of `batches` timings of `f`, in microseconds per call of `per`.
+fn median_us(batches: usize, per: f64, mut f: impl FnMut()) -> (f64, f64, f64) {
+    let mut us: Vec<f64> = (0..batches)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64() / per * 1e6
+        })
+        .collect();
+    us.sort_by(f64::total_cmp);
+    (us[0], us[us.len() / 2], us[us.len() - 1])
+}
+
+fn report(what: &str, dt: f64, (min, median, max): (f64, f64, f64)) {
+    println!(
+        "{what}: median {median:.1} µs per {:.0} ms control step (min {min:.1}, max {max:.1}) = {:.0}x real time",
+        dt * 1e3,
+        dt * 1e6 / median
+    );
+}
 
 fn main() {
     let scenario = Arc::new(Scenario::corridor());
+    let dt = scenario.physics.control_step;
     let mut world = World::new(scenario.clone(), 1);
     // Warm up past the start, when robots are still spreading out.
     world.run_until(20.0, |_| {});
     let batch = 500;
-    let mut per_step_us: Vec<f64> = (0..15)
-        .map(|_| {
-            let t = Instant::now();
-            for _ in 0..batch {
-                world.step();
-            }
-            t.elapsed().as_secs_f64() / batch as f64 * 1e6
-        })
-        .collect();
-    per_step_us.sort_by(f64::total_cmp);
-    let median = per_step_us[per_step_us.len() / 2];
-    let dt_us = scenario.physics.control_step * 1e6;
-    println!(
-        "world step (corridor, {} robots, swarm): median {median:.1} µs per {:.0} ms control step \
-         (min {:.1}, max {:.1}) = {:.0}x real time",
-        scenario.start.robots,
-        dt_us / 1e3,
-        per_step_us[0],
-        per_step_us[per_step_us.len() - 1],
-        dt_us / median
-    );
+    let swarm = median_us(15, batch as f64, || {
+        for _ in 0..batch {
+            world.step();
+        }
+    });
+    report("swarm, 15 free robots", dt, swarm);
+
+    let seconds = 20.0;
+    let chain = median_us(5, seconds / dt, || {
+        climb(&scenario, 15, 0.0, 1, seconds);
+    });
+    report("Snakebot, 15 docked modules crawling", dt, chain);
 }
