@@ -12,7 +12,9 @@ use crate::pheromone::PheromoneGrid;
 use crate::physics::{Physics, Pose};
 use crate::radio::{Radio, Received};
 use crate::robot::swarm::SwarmParams;
-use crate::robot::{Actuation, AssembleBrain, Brain, Perception, State, SwarmBrain};
+use crate::robot::{
+    Actuation, Algorithm1, AssembleBrain, Brain, HormoneBrain, Perception, Rule, State, SwarmBrain,
+};
 use crate::scenario::{ControllerKind, Scenario};
 use crate::seed;
 
@@ -88,6 +90,12 @@ impl World {
                         Some(i) == initiator,
                         brain_seed,
                     )),
+                    ControllerKind::Hormone => Box::new(HormoneBrain::new(
+                        &scenario,
+                        i,
+                        Rule::Algorithm1(Algorithm1::from_spec(&scenario.hormone)),
+                        brain_seed,
+                    )),
                 }
             })
             .collect();
@@ -142,6 +150,11 @@ impl World {
     /// Every robot as of the last step.
     pub fn robots(&self) -> &[RobotView] {
         &self.robots
+    }
+
+    /// Robot `i`'s impatience and hormone perceptions, if its brain has a hormone.
+    pub fn hormone_of(&self, i: usize) -> Option<crate::robot::HormoneReading> {
+        self.brains[i].hormone()
     }
 
     /// The pheromone field.

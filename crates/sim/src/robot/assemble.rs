@@ -14,9 +14,6 @@ use crate::scenario::Scenario;
 /// Seconds a lone initiator that found nobody swarms before it asks again.
 const RETRY_AFTER: f64 = 5.0;
 
-/// Seconds the initiator first drives east: the chain grows west behind it, and a
-/// 15-module Snakebot needs over a metre of floor there.
-const LEAD_OUT: f64 = 12.0;
 
 /// The assemble-everything policy of one robot.
 #[derive(Clone, Debug)]
@@ -28,8 +25,9 @@ pub struct AssembleBrain {
 }
 
 impl AssembleBrain {
-    /// Robot `me`'s brain; the `initiator` starts the reconfiguration at once, the
-    /// others make themselves available. `seed` drives the swarming.
+    /// Robot `me`'s brain; the `initiator` starts the reconfiguration at once (it
+    /// turns east and leads out before asking), the others make themselves
+    /// available. `seed` drives the swarming.
     pub fn new(scenario: &Scenario, me: RobotId, initiator: bool, seed: u64) -> Self {
         let mut docking = Docking::new(DockingParams::from_scenario(scenario), me);
         if !initiator {
@@ -38,25 +36,7 @@ impl AssembleBrain {
         Self {
             swarm: SwarmBrain::new(SwarmParams::from_scenario(scenario), seed),
             docking,
-            initiate_at: initiator.then_some(LEAD_OUT),
-        }
-    }
-
-    /// The initiator's lead-out: head east, leaving obstacles to the swarm layer's
-    /// wall avoidance.
-    fn lead_out(&mut self, p: &Perception) -> Actuation {
-        let s = self.swarm.step(p);
-        if self.swarm.layer() == super::Layer::AvoidWall {
-            return s;
-        }
-        let bearing = super::wrap_angle(-p.heading);
-        let v = s.left.abs().max(s.right.abs());
-        let turn = (2.0 * bearing).clamp(-1.0, 1.0) * v;
-        let forward = v * bearing.cos().max(0.0);
-        Actuation {
-            left: forward - turn,
-            right: forward + turn,
-            ..Default::default()
+            initiate_at: initiator.then_some(0.0),
         }
     }
 
@@ -88,9 +68,6 @@ impl AssembleBrain {
 
 impl Brain for AssembleBrain {
     fn step(&mut self, p: &Perception) -> Actuation {
-        if self.initiate_at.is_some_and(|t| p.time < t) && p.time < LEAD_OUT {
-            return self.lead_out(p);
-        }
         if self.initiate_at.is_some_and(|t| p.time >= t) {
             self.initiate_at = None;
             self.docking.initiate(p.time);

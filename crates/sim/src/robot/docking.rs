@@ -162,6 +162,13 @@ pub struct Docking {
     /// robot was and how far it was then (the docker's first range sample).
     requests: BTreeMap<RobotId, HeardRequest>,
     next_chain_broadcast: f64,
+    /// Dockers this robot gave up on, and until when it ignores their answers:
+    /// "looks for a *different* robot" (§3.3).
+    shunned: Vec<(RobotId, f64)>,
+    /// Dockers given up on in a row since the last dock: as many as
+    /// `request_attempts` count as nobody being able to dock (the rear may be
+    /// against a wall), and end the requests.
+    failed_dockers: usize,
     /// Messages queued by entry points, sent with the next step.
     outbox: Vec<Outgoing>,
 }
@@ -201,8 +208,12 @@ struct Wait {
 
 #[derive(Clone, Copy, Debug)]
 enum WaitStage {
-    /// The initiator turns east first, so the Snakebot faces along the corridor.
-    Facing,
+    /// The initiator turns east first, so the Snakebot faces along the corridor;
+    /// `lead_out` tells whether it has yet to drive east.
+    Facing { lead_out: bool },
+    /// It drives east until `until`, steering round what its IR rays see, so that
+    /// the chain, which grows west behind it, has room; then it faces east again.
+    LeadingOut { until: f64 },
     /// Request number `attempt` sent; collecting answers until `until`.
     Requesting { until: f64, attempt: usize },
     /// Guiding the chosen docker.
@@ -235,6 +246,8 @@ impl Docking {
             role: Role::Idle,
             requests: BTreeMap::new(),
             next_chain_broadcast: 0.0,
+            shunned: Vec::new(),
+            failed_dockers: 0,
             outbox: Vec::new(),
         }
     }
@@ -325,9 +338,10 @@ impl Docking {
         self.chain = Some(self.me);
         self.module_id = Some(0);
         self.chain_size = 1;
+        self.failed_dockers = 0;
         self.next_chain_broadcast = time;
         self.role = Role::Waiting(Wait {
-            stage: WaitStage::Facing,
+            stage: WaitStage::Facing { lead_out: true },
             candidates: Vec::new(),
         });
     }
@@ -607,6 +621,7 @@ impl Docking {
         self.chain = Some(chain);
         self.module_id = Some(id);
         self.chain_size = id + 1;
+        self.failed_dockers = 0;
         let wait = self.request(p.time);
         hold_still(a, true);
         (
@@ -651,7 +666,9 @@ impl Docking {
         };
         for r in p.inbox.iter().filter(|r| r.addressed) {
             match r.message {
-                Message::DockReply { chain: c } if c == chain => {
+                Message::DockReply { chain: c }
+                    if c == chain && !self.shunned.iter().any(|s| s.0 == r.from && s.1 > p.time) =>
+                {
                     let known = w.candidates.iter().any(|c| c.0 == r.from);
                     add_candidate(&mut w.candidates, r.from, r.strength_dbm);
                     if let WaitStage::Guiding { docker, heard, .. } = &mut w.stage {
@@ -672,13 +689,40 @@ impl Docking {
             }
         }
         match w.stage {
-            WaitStage::Facing => {
+            WaitStage::Facing { lead_out } => {
                 let error = wrap_angle(0.0 - p.heading);
                 if error.abs() < 2f64.to_radians() {
-                    w = self.request(p.time);
+                    w = if lead_out {
+                        let until = p.time + self.params.spec.lead_out;
+                        Wait { stage: WaitStage::LeadingOut { until }, ..w }
+                    } else {
+                        self.request(p.time)
+                    };
                 } else {
                     let turn = (4.0 * error).clamp(-2.0, 2.0);
                     set_wheels(a, &self.params, 0.0, turn);
+                }
+                (Role::Waiting(w), None)
+            }
+            WaitStage::LeadingOut { until } => {
+                if p.time >= until {
+                    w.stage = WaitStage::Facing { lead_out: false };
+                } else {
+                    // Turn away from the nearer side that an IR ray sees (left
+                    // rays have positive angles); with nothing seen, head east.
+                    let mut closeness = [0.0, 0.0];
+                    for (d, angle) in p.ir.iter().zip(&self.params.ir_angles) {
+                        if let Some(d) = d.filter(|d| *d < self.params.avoid_distance) {
+                            closeness[usize::from(*angle < 0.0)] += self.params.avoid_distance - d;
+                        }
+                    }
+                    if closeness[0] + closeness[1] > 0.0 {
+                        let turn = if closeness[0] > closeness[1] { -2.0 } else { 2.0 };
+                        set_wheels(a, &self.params, 0.0, turn);
+                    } else {
+                        let error = wrap_angle(0.0 - p.heading);
+                        set_wheels(a, &self.params, self.params.max_speed, 4.0 * error);
+                    }
                 }
                 (Role::Waiting(w), None)
             }
@@ -700,6 +744,13 @@ impl Docking {
                 if silent || slow {
                     self.queue(Some(docker), Message::Release { chain });
                     w.candidates.retain(|c| c.0 != docker);
+                    self.shunned.retain(|s| s.1 > p.time);
+                    self.shunned.push((docker, p.time + self.params.spec.dock_timeout));
+                    self.failed_dockers += 1;
+                    if self.failed_dockers >= self.params.spec.request_attempts {
+                        let nobody = Wait { candidates: Vec::new(), ..w };
+                        return self.requests_ended(p, nobody, self.params.spec.request_attempts);
+                    }
                     return (Role::Waiting(self.choose_docker(p.time, w)), None);
                 }
                 if p.time >= next_guide {

@@ -4,10 +4,14 @@
 
 pub mod assemble;
 pub mod docking;
+pub mod hormone;
+pub mod increment;
 pub mod snakebot;
 pub mod swarm;
 
 pub use assemble::AssembleBrain;
+pub use hormone::{HormoneBrain, HormoneReading, Impatience};
+pub use increment::{Algorithm1, HormonePerception, Increment, Rule};
 pub use docking::{Docking, DockingEvent, DockingParams, ModuleSizes, Phase, Trilateration};
 pub use snakebot::{Gait, pitch_target};
 pub use swarm::{Layer, SwarmBrain};
@@ -100,6 +104,10 @@ pub trait Brain: Send {
     /// for timelines and debugging.
     fn activity(&self) -> &'static str {
         ""
+    }
+    /// The robot's impatience and what it perceived, for brains that have a hormone.
+    fn hormone(&self) -> Option<hormone::HormoneReading> {
+        None
     }
 }
 

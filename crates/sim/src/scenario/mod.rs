@@ -49,6 +49,28 @@ pub struct Scenario {
     pub docking: DockingSpec,
     /// The Snakebot's gait (§3.2, Equation 1) and its actuators.
     pub snakebot: SnakebotSpec,
+    /// The impatience hormone and Algorithm 1 (§4, §5).
+    pub hormone: HormoneSpec,
+}
+
+/// The impatience hormone (§4) and the constants of Algorithm 1 (§5).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HormoneSpec {
+    /// Fraction of impatience kept every step (paper: 0.95).
+    pub decay: f64,
+    /// Impatience at which a transition fires (paper: 50).
+    pub threshold: f64,
+    /// Seconds between hormone updates: the "time step" of §4's decay.
+    pub update_interval: f64,
+    /// The state robots start in: 0 or 2 (paper: 2).
+    pub initial_state: u8,
+    /// Algorithm 1's PHEROMONECEILING (paper: 600).
+    pub pheromone_ceiling: f64,
+    /// Algorithm 1's REQUESTCEILING (paper: 100).
+    pub request_ceiling: f64,
+    /// Algorithm 1's NHEADMODULES (paper: 1).
+    pub head_modules: usize,
 }
 
 /// The controllers a scenario or `--controller` can choose.
@@ -60,6 +82,9 @@ pub enum ControllerKind {
     /// One fixed robot initiates and the whole swarm assembles one Snakebot, which
     /// then moves (§3.2, §3.3), with no hormone deciding anything.
     Assemble,
+    /// The paper's controller: every robot switches behaviour by its impatience,
+    /// secreted by Algorithm 1 (§4, §5).
+    Hormone,
 }
 
 impl std::str::FromStr for ControllerKind {
@@ -68,8 +93,9 @@ impl std::str::FromStr for ControllerKind {
         match s {
             "swarm" => Ok(Self::Swarm),
             "assemble" => Ok(Self::Assemble),
+            "hormone" => Ok(Self::Hormone),
             other => Err(format!(
-                "unknown controller `{other}` (known: swarm, assemble)"
+                "unknown controller `{other}` (known: swarm, assemble, hormone)"
             )),
         }
     }
@@ -80,6 +106,7 @@ impl std::fmt::Display for ControllerKind {
         f.write_str(match self {
             Self::Swarm => "swarm",
             Self::Assemble => "assemble",
+            Self::Hormone => "hormone",
         })
     }
 }
@@ -278,8 +305,11 @@ pub struct DockingSpec {
     pub guide_interval: f64,
     /// Seconds without a message from the other side that count as a lost link.
     pub silence_timeout: f64,
-    /// Seconds the waiting robot gives a docker before it picks another.
+    /// Seconds the waiting robot gives a docker before it picks another (and for
+    /// which it then ignores that docker's answers).
     pub dock_timeout: f64,
+    /// Seconds an initiator drives east, once facing it, before its first request.
+    pub lead_out: f64,
     /// Distance behind the waiting robot's rear connector, metres, where a docker
     /// lines up before its final straight approach.
     pub standoff: f64,

@@ -308,6 +308,7 @@ impl Scenario {
         positive("docking.guide_interval", d.guide_interval)?;
         positive("docking.silence_timeout", d.silence_timeout)?;
         positive("docking.dock_timeout", d.dock_timeout)?;
+        non_negative("docking.lead_out", d.lead_out)?;
         positive("docking.standoff", d.standoff)?;
         positive(
             "docking.chain_broadcast_interval",
@@ -356,6 +357,18 @@ impl Scenario {
             ));
         }
         non_negative("snakebot.steer_gain", g.steer_gain)?;
+
+        let h = &self.hormone;
+        if !(h.decay.is_finite() && h.decay > 0.0 && h.decay < 1.0) {
+            return Err(invalid("hormone.decay", format!("must be between 0 and 1, is {}", h.decay)));
+        }
+        positive("hormone.threshold", h.threshold)?;
+        positive("hormone.update_interval", h.update_interval)?;
+        if !matches!(h.initial_state, 0 | 2) {
+            return Err(invalid("hormone.initial_state", "robots start swarming: 0 or 2"));
+        }
+        non_negative("hormone.pheromone_ceiling", h.pheromone_ceiling)?;
+        non_negative("hormone.request_ceiling", h.request_ceiling)?;
         positive("snakebot.motor_stiffness", g.motor_stiffness)?;
         non_negative("snakebot.motor_damping", g.motor_damping)?;
         Ok(())
