@@ -3,6 +3,7 @@
 mod bench;
 mod calibrate;
 mod climb;
+mod experiment;
 mod gp;
 mod output;
 mod run;
@@ -33,6 +34,9 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// The climbing table: which Snakebot lengths cross which low walls.
     Climb(climb::ClimbArgs),
+    /// The paper's experiments over many seeds.
+    #[command(subcommand)]
+    Experiment(experiment::ExperimentCommand),
     /// The genetic programming engine on standard problems.
     #[command(subcommand)]
     Gp(gp::GpCommand),
@@ -72,6 +76,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => bench::bench(args),
         Command::Calibrate(args) => calibrate::calibrate(args),
         Command::Climb(args) => climb::climb_table(args),
+        Command::Experiment(command) => experiment::experiment(command),
         Command::Gp(command) => gp::gp(command),
     };
     match result {

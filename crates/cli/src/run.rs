@@ -24,9 +24,12 @@ pub struct RunArgs {
     /// Simulated seconds to run (default: the scenario's trial length).
     #[arg(long)]
     seconds: Option<f64>,
-    /// The robots' controller (default: the scenario's).
+    /// The robots' controller: swarm, assemble or hormone (default: the scenario's).
     #[arg(long)]
     controller: Option<ControllerKind>,
+    /// Algorithm 1's NHEADMODULES, the robots that may initiate a Snakebot.
+    #[arg(long)]
+    heads: Option<usize>,
     /// Folder for summary.json and snapshots.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -56,6 +59,12 @@ pub fn run(args: RunArgs) -> Result<()> {
     let mut scenario = load_scenario(&args.scenario)?;
     if let Some(c) = args.controller {
         scenario.controller = c;
+    }
+    if let Some(h) = args.heads {
+        if h == 0 {
+            bail!("--heads must be at least 1");
+        }
+        scenario.hormone.head_modules = h;
     }
     let seconds = args.seconds.unwrap_or(scenario.trial_seconds);
     if !(seconds.is_finite() && seconds > 0.0) {
@@ -107,14 +116,24 @@ pub fn run(args: RunArgs) -> Result<()> {
     write_due(&world)?;
     let end = world.scenario().steps_for(seconds);
     let per_second = world.scenario().steps_for(1.0).max(1);
+    let mut timeline = args.out.as_ref().map(|_| Timeline::new());
+    if let Some(t) = &mut timeline {
+        t.record(&world);
+    }
     while world.steps() < end {
         world.step();
         write_due(&world)?;
         if world.steps().is_multiple_of(per_second) {
             bar.set_position(world.time().round() as u64);
+            if let Some(t) = &mut timeline {
+                t.record(&world);
+            }
         }
     }
     bar.finish_and_clear();
+    if let (Some(t), Some(dir)) = (timeline, &args.out) {
+        write_atomic(&dir.join("timeline.csv"), t.csv.as_bytes())?;
+    }
     let wall_s = started.elapsed().as_secs_f64();
     let outcome = world.outcome();
     let summary = Summary {
@@ -167,11 +186,66 @@ fn print_human(s: &Summary) {
             o.snakebots_formed, o.max_snakebot_size, o.docking_events
         );
     }
+    if o.state_time_s[1..].iter().any(|t| *t > 0.0) {
+        let shares: Vec<String> = o
+            .state_time_s
+            .iter()
+            .enumerate()
+            .map(|(s, t)| format!("{s}: {:.0}", t))
+            .collect();
+        println!("  robot-seconds    in states {}", shares.join(", "));
+        let moves: Vec<String> = o
+            .transitions
+            .iter()
+            .map(|(k, n)| format!("{k} x{n}"))
+            .collect();
+        println!("  transitions      {}", moves.join(", "));
+    }
+    if let Some(n) = o.between_walls_visited {
+        println!("  between walls    {n} checkpoints visited between the low walls");
+    }
     println!("  fitness (Eq. 2)  {}", o.fitness);
     if o.robots_escaped > 0 {
         println!(
             "  warning          {} robots left the arena (a physics failure)",
             o.robots_escaped
         );
+    }
+}
+
+/// `timeline.csv`: one row per robot per simulated second, so that any robot's
+/// hormone can be plotted against what it sensed.
+struct Timeline {
+    csv: String,
+}
+
+impl Timeline {
+    fn new() -> Self {
+        Self {
+            csv: String::from(
+                "time_s,robot,state,impatience,x,y,z,lowestPH,requests,largestModuleSize,moduleImpact\n",
+            ),
+        }
+    }
+
+    fn record(&mut self, world: &World) {
+        use std::fmt::Write;
+        for (i, r) in world.robots().iter().enumerate() {
+            let [x, y, z] = r.pose.position;
+            let h = world.hormone_of(i).unwrap_or_default();
+            let p = h.perception;
+            // Writing to a String cannot fail.
+            let _ = writeln!(
+                self.csv,
+                "{:.3},{i},{},{:.4},{x:.4},{y:.4},{z:.4},{:.2},{},{},{}",
+                world.time(),
+                r.state.number(),
+                h.impatience,
+                p.lowest_ph,
+                p.requests,
+                p.largest_module_size,
+                p.module_impact
+            );
+        }
     }
 }

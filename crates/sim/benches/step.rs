@@ -10,6 +10,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use snakeswarm_sim::climb::climb;
+use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::{Scenario, World};
 
 /// Median of `batches` timings of `f`, in microseconds per call of `per`.
@@ -36,7 +37,7 @@ fn report(what: &str, dt: f64, (min, median, max): (f64, f64, f64)) {
 fn main() {
     let scenario = Arc::new(Scenario::corridor());
     let dt = scenario.physics.control_step;
-    let mut world = World::new(scenario.clone(), 1);
+    let mut world = World::with_controller(scenario.clone(), 1, ControllerKind::Swarm);
     // Warm up past the start, when robots are still spreading out.
     world.run_until(20.0, |_| {});
     let batch = 500;

@@ -10,7 +10,11 @@ fn main() {
     if let Ok(h) = std::env::var("HEADS") {
         sc.hormone.head_modules = h.parse().unwrap();
     }
-    let ctl = if std::env::var("ASSEMBLE").is_ok() { ControllerKind::Assemble } else { ControllerKind::Hormone };
+    let ctl = if std::env::var("ASSEMBLE").is_ok() {
+        ControllerKind::Assemble
+    } else {
+        ControllerKind::Hormone
+    };
     let mut w = World::with_controller(Arc::new(sc), seed, ctl);
     let mut next: f64 = a.get(4).map(|v| v.parse().unwrap()).unwrap_or(0.0);
     while w.time() < secs {
@@ -21,13 +25,37 @@ fn main() {
             for r in w.robots() {
                 *m.entry(r.state.number()).or_insert(0) += 1;
             }
-            let maxx = w.robots().iter().map(|r| r.pose.position[0]).fold(0.0, f64::max);
+            let maxx = w
+                .robots()
+                .iter()
+                .map(|r| r.pose.position[0])
+                .fold(0.0, f64::max);
             let o = w.outcome();
-            print!("t={:6.1} {:?} maxx {maxx:.2} cleared {} snakes {} max {}", w.time(), m, o.robots_cleared, o.snakebots_formed, o.max_snakebot_size);
+            print!(
+                "t={:6.1} {:?} maxx {maxx:.2} cleared {} snakes {} max {}",
+                w.time(),
+                m,
+                o.robots_cleared,
+                o.snakebots_formed,
+                o.max_snakebot_size
+            );
             if std::env::var("ALL").is_ok() {
                 for (i, r) in w.robots().iter().enumerate() {
                     let h = w.hormone_of(i);
-                    print!(" | {i}:s{}{}:{}:h{:.2} ({:.2},{:.2}) imp {:.0} ph {:.0} lg {:.0}", r.state.number(), r.module.map(|(c, id)| format!("[{c}.{id}]")).unwrap_or_default(), r.activity, r.pose.heading, r.pose.position[0], r.pose.position[1], h.map_or(0.0, |h| h.impatience), h.map_or(0.0, |h| h.perception.lowest_ph), h.map_or(0.0, |h| h.perception.largest_module_size));
+                    print!(
+                        " | {i}:s{}{}:{}:h{:.2} ({:.2},{:.2}) imp {:.0} ph {:.0} lg {:.0}",
+                        r.state.number(),
+                        r.module
+                            .map(|(c, id)| format!("[{c}.{id}]"))
+                            .unwrap_or_default(),
+                        r.activity,
+                        r.pose.heading,
+                        r.pose.position[0],
+                        r.pose.position[1],
+                        h.map_or(0.0, |h| h.impatience),
+                        h.map_or(0.0, |h| h.perception.lowest_ph),
+                        h.map_or(0.0, |h| h.perception.largest_module_size)
+                    );
                 }
             }
             println!();

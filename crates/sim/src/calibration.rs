@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
+use crate::scenario::ControllerKind;
 use crate::{Scenario, World};
 
 /// Percentiles of a set of `lowestPH` samples.
@@ -63,7 +64,8 @@ pub fn pheromone_levels(scenario: &Arc<Scenario>, seeds: &[u64], seconds: f64) -
     let (explored_after_s, frontier_within_s) = (60.0, 5.0);
     let (mut explored, mut frontier) = (Vec::new(), Vec::new());
     for &seed in seeds {
-        let mut world = World::new(scenario.clone(), seed);
+        // The swarm alone: the tuning concerns the level swarming leaves behind.
+        let mut world = World::with_controller(scenario.clone(), seed, ControllerKind::Swarm);
         let per_second = scenario.steps_for(1.0).max(1);
         while world.time() < seconds {
             world.step();

@@ -2,6 +2,8 @@
 //! when each first happened, and the fitness of Equation 2. Metrics only read the
 //! world; they never change it.
 
+use std::collections::BTreeMap;
+
 use serde::Serialize;
 
 use crate::arena::Arena;
@@ -36,6 +38,11 @@ pub struct Metrics {
     /// When the first Snakebot started moving.
     pub first_snakebot_at: Option<f64>,
     moving: Vec<bool>,
+    /// Seconds spent in each state 0..=4, summed over robots.
+    pub state_time_s: [f64; 5],
+    /// Changes of state, counted by (from, to).
+    pub transitions: BTreeMap<(u8, u8), usize>,
+    states: Vec<Option<u8>>,
 }
 
 impl Metrics {
@@ -66,7 +73,20 @@ impl Metrics {
             max_snakebot_size: 0,
             first_snakebot_at: None,
             moving: vec![false; robots],
+            state_time_s: [0.0; 5],
+            transitions: BTreeMap::new(),
+            states: vec![None; robots],
         }
+    }
+
+    /// Counts robot `robot` being in `state` for `dt` seconds, and its change of
+    /// state if it has one.
+    pub fn observe_state(&mut self, robot: usize, state: u8, dt: f64) {
+        self.state_time_s[state as usize] += dt;
+        if let Some(before) = self.states[robot].filter(|&b| b != state) {
+            *self.transitions.entry((before, state)).or_insert(0) += 1;
+        }
+        self.states[robot] = Some(state);
     }
 
     /// Looks at the chains at `time`: per robot, whether it moves as part of a
@@ -210,4 +230,11 @@ pub struct Outcome {
     pub first_snakebot_s: Option<f64>,
     /// Docks made: a front connector catching a rear one.
     pub docking_events: usize,
+    /// Seconds spent in each state 0..=4, summed over robots.
+    pub state_time_s: [f64; 5],
+    /// Changes of state, keyed "from->to".
+    pub transitions: BTreeMap<String, usize>,
+    /// Checkpoints visited between the two low walls (the stretch §5 says stays
+    /// unexplored with NHEADMODULES = 2), if there are two.
+    pub between_walls_visited: Option<usize>,
 }

@@ -248,6 +248,11 @@ impl World {
                 activity: self.brains[i].activity(),
             });
             self.metrics.observe(time, i, pose.position);
+            if self.steps > 0 {
+                let dt = self.scenario.physics.control_step;
+                self.metrics
+                    .observe_state(i, self.robots[i].state.number(), dt);
+            }
         }
         self.metrics.observe_chains(
             time,
@@ -277,6 +282,16 @@ impl World {
             max_snakebot_size: m.max_snakebot_size,
             first_snakebot_s: m.first_snakebot_at,
             docking_events: self.docking_events,
+            state_time_s: m.state_time_s,
+            transitions: m
+                .transitions
+                .iter()
+                .map(|((a, b), n)| (format!("{a}->{b}"), *n))
+                .collect(),
+            between_walls_visited: match self.arena.low_walls_x[..] {
+                [a, b, ..] => Some(m.checkpoints_visited_between(a, b)),
+                _ => None,
+            },
         }
     }
 }

@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::{Scenario, World};
 
 const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
@@ -16,7 +17,7 @@ fn trials(seconds: f64, seeds: &[u64]) -> Vec<World> {
             .map(|&seed| {
                 let scenario = scenario.clone();
                 s.spawn(move || {
-                    let mut w = World::new(scenario, seed);
+                    let mut w = World::with_controller(scenario, seed, ControllerKind::Swarm);
                     w.run_until(seconds, |_| {});
                     w
                 })

@@ -27,17 +27,21 @@ pub fn scene(world: &World) -> SnapshotScene {
         })
         .collect();
     let radius = (world.scenario().robot.diameter / 2.0) as f32;
+    let threshold = world.scenario().hormone.threshold as f32;
     let robots = world
         .robots()
         .iter()
-        .map(|r| RobotMark {
+        .enumerate()
+        .map(|(i, r)| RobotMark {
             x: r.pose.position[0] as f32,
             y: r.pose.position[1] as f32,
             z: r.pose.position[2] as f32,
             heading: r.pose.heading as f32,
             radius,
             state: r.state.number(),
-            impatience: None,
+            impatience: world
+                .hormone_of(i)
+                .map(|h| (h.impatience as f32, threshold)),
             head: r.module.is_some_and(|(_, id)| id == 0),
             linked_to: r.docked_to,
         })

@@ -14,7 +14,6 @@ use crate::scenario::Scenario;
 /// Seconds a lone initiator that found nobody swarms before it asks again.
 const RETRY_AFTER: f64 = 5.0;
 
-
 /// The assemble-everything policy of one robot.
 #[derive(Clone, Debug)]
 pub struct AssembleBrain {

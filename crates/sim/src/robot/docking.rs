@@ -667,7 +667,8 @@ impl Docking {
         for r in p.inbox.iter().filter(|r| r.addressed) {
             match r.message {
                 Message::DockReply { chain: c }
-                    if c == chain && !self.shunned.iter().any(|s| s.0 == r.from && s.1 > p.time) =>
+                    if c == chain
+                        && !self.shunned.iter().any(|s| s.0 == r.from && s.1 > p.time) =>
                 {
                     let known = w.candidates.iter().any(|c| c.0 == r.from);
                     add_candidate(&mut w.candidates, r.from, r.strength_dbm);
@@ -694,7 +695,10 @@ impl Docking {
                 if error.abs() < 2f64.to_radians() {
                     w = if lead_out {
                         let until = p.time + self.params.spec.lead_out;
-                        Wait { stage: WaitStage::LeadingOut { until }, ..w }
+                        Wait {
+                            stage: WaitStage::LeadingOut { until },
+                            ..w
+                        }
                     } else {
                         self.request(p.time)
                     };
@@ -717,7 +721,11 @@ impl Docking {
                         }
                     }
                     if closeness[0] + closeness[1] > 0.0 {
-                        let turn = if closeness[0] > closeness[1] { -2.0 } else { 2.0 };
+                        let turn = if closeness[0] > closeness[1] {
+                            -2.0
+                        } else {
+                            2.0
+                        };
                         set_wheels(a, &self.params, 0.0, turn);
                     } else {
                         let error = wrap_angle(0.0 - p.heading);
@@ -745,10 +753,14 @@ impl Docking {
                     self.queue(Some(docker), Message::Release { chain });
                     w.candidates.retain(|c| c.0 != docker);
                     self.shunned.retain(|s| s.1 > p.time);
-                    self.shunned.push((docker, p.time + self.params.spec.dock_timeout));
+                    self.shunned
+                        .push((docker, p.time + self.params.spec.dock_timeout));
                     self.failed_dockers += 1;
                     if self.failed_dockers >= self.params.spec.request_attempts {
-                        let nobody = Wait { candidates: Vec::new(), ..w };
+                        let nobody = Wait {
+                            candidates: Vec::new(),
+                            ..w
+                        };
                         return self.requests_ended(p, nobody, self.params.spec.request_attempts);
                     }
                     return (Role::Waiting(self.choose_docker(p.time, w)), None);
@@ -996,9 +1008,9 @@ enum Stage {
 }
 
 /// Cruising speed to the standoff point, m/s.
-const CRUISE: f64 = 0.08;
+const CRUISE: f64 = 0.1;
 /// Creeping speed of the final straight approach, m/s.
-const CREEP: f64 = 0.03;
+const CREEP: f64 = 0.05;
 /// Lateral clearance kept from the waiting chain's axis when steering round it, metres.
 const CHAIN_CLEARANCE: f64 = 0.10;
 

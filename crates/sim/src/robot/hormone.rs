@@ -27,7 +27,11 @@ pub struct Impatience {
 impl Impatience {
     /// At rest (0).
     pub fn new(decay: f64, threshold: f64) -> Self {
-        Self { decay, threshold, value: 0.0 }
+        Self {
+            decay,
+            threshold,
+            value: 0.0,
+        }
     }
 
     /// One step: decay, then `secrete(decayed level)` is added; the level stays at
@@ -87,7 +91,11 @@ impl HormoneBrain {
     pub fn new(scenario: &Scenario, me: RobotId, rule: Rule, seed: u64) -> Self {
         let h: &HormoneSpec = &scenario.hormone;
         let mut docking = Docking::new(DockingParams::from_scenario(scenario), me);
-        let swarming = if h.initial_state == 2 { State::ReadyToJoin } else { State::Swarming };
+        let swarming = if h.initial_state == 2 {
+            State::ReadyToJoin
+        } else {
+            State::Swarming
+        };
         if swarming == State::ReadyToJoin {
             docking.make_available();
         }
@@ -113,7 +121,11 @@ impl HormoneBrain {
 
     fn perceive(&mut self, p: &Perception) -> HormonePerception {
         self.sizes.observe(p.time, p.inbox);
-        self.requests += p.inbox.iter().filter(|r| matches!(r.message, Message::DockRequest { .. })).count() as u32;
+        self.requests += p
+            .inbox
+            .iter()
+            .filter(|r| matches!(r.message, Message::DockRequest { .. }))
+            .count() as u32;
         // The own chain's size: what the module knows from the protocol, or what its
         // head last broadcast, which is newer for modules that joined early.
         let own = self.docking.chain().map_or(0, |chain| {
@@ -164,13 +176,19 @@ impl Brain for HormoneBrain {
         if p.time + 1e-9 >= self.next_update {
             self.next_update += self.update_interval;
             let rule = &self.rule;
-            if self.impatience.step(|level| rule.increment(&perception, state, level)) {
+            if self
+                .impatience
+                .step(|level| rule.increment(&perception, state, level))
+            {
                 self.fire(state, p.time);
                 self.requests = 0;
                 self.last_state = self.state();
             }
         }
-        self.reading = HormoneReading { impatience: self.impatience.value, perception };
+        self.reading = HormoneReading {
+            impatience: self.impatience.value,
+            perception,
+        };
         if !self.docking.controls_motion() {
             let s = self.swarm.step(p);
             a.left = s.left;
@@ -203,6 +221,101 @@ impl Brain for HormoneBrain {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pheromone::Sample;
+    use crate::radio::Received;
+    use crate::robot::increment::Algorithm1;
+
+    fn brain() -> (HormoneBrain, f64) {
+        let s = Scenario::corridor();
+        let rule = Rule::Algorithm1(Algorithm1::from_spec(&s.hormone));
+        (HormoneBrain::new(&s, 3, rule, 1), s.physics.control_step)
+    }
+
+    /// One step of `b` at `time` with every pheromone cell at `ph` and `inbox`.
+    fn step(b: &mut HormoneBrain, time: f64, ph: f32, inbox: &[Received]) -> HormoneReading {
+        let pheromone = Sample {
+            centre: ph,
+            neighbours: [Some(ph); 8],
+        };
+        let p = Perception {
+            me: 3,
+            time,
+            ir: &[None; 4],
+            heading: 0.0,
+            pheromone,
+            odometry: [0.0; 2],
+            front_docked: false,
+            rear_docked: false,
+            inbox,
+        };
+        b.step(&p);
+        b.reading()
+    }
+
+    fn heard(message: Message) -> Received {
+        Received {
+            from: 7,
+            addressed: false,
+            message,
+            strength_dbm: -45.0,
+        }
+    }
+
+    #[test]
+    fn requests_count_only_since_the_last_change_of_state() {
+        let (mut b, dt) = brain();
+        let request = [heard(Message::DockRequest { chain: 7, size: 2 })];
+        let mut t = 0.0;
+        for _ in 0..5 {
+            step(&mut b, t, 100.0, &request);
+            t += dt;
+        }
+        assert_eq!(b.reading().perception.requests, 5.0);
+        assert_eq!(b.state(), State::ReadyToJoin);
+        // An explored neighbourhood and no chain known: 2 -> 3 fires soon.
+        while b.state() == State::ReadyToJoin {
+            assert!(t < 30.0, "impatience never fired");
+            step(&mut b, t, 900.0, &[]);
+            t += dt;
+        }
+        assert_eq!(b.state(), State::Initiating);
+        assert_eq!(
+            step(&mut b, t, 900.0, &[]).perception.requests,
+            0.0,
+            "the count restarts"
+        );
+        assert_eq!(
+            step(&mut b, t + dt, 900.0, &request).perception.requests,
+            1.0
+        );
+    }
+
+    #[test]
+    fn largest_module_size_expires_when_chain_broadcasts_stop() {
+        let (mut b, dt) = brain();
+        let memory = Scenario::corridor().docking.chain_memory;
+        let r = step(
+            &mut b,
+            0.0,
+            100.0,
+            &[heard(Message::ChainSize { chain: 7, size: 4 })],
+        );
+        assert_eq!(r.perception.largest_module_size, 4.0);
+        assert_eq!(
+            r.perception.module_impact, 4.0,
+            "not in a chain: the whole size"
+        );
+        let later = step(&mut b, memory * 0.5, 100.0, &[]);
+        assert_eq!(
+            later.perception.largest_module_size, 4.0,
+            "remembered a while"
+        );
+        let gone = step(&mut b, memory + dt, 100.0, &[]);
+        assert_eq!(
+            gone.perception.largest_module_size, 0.0,
+            "forgotten without broadcasts"
+        );
+    }
 
     fn run(increment: f64, steps: usize) -> (Impatience, Option<usize>) {
         let mut imp = Impatience::new(0.95, 50.0);
@@ -229,7 +342,11 @@ mod tests {
         let k = fired.expect("2.5001 a step fires");
         assert_eq!(imp.value, 0.0, "a firing resets to 0");
         assert!(k > 100, "it takes a while to get there: {k} steps");
-        assert_eq!(run(2.4999, 10_000).1, None, "just under 2.5 a step never fires");
+        assert_eq!(
+            run(2.4999, 10_000).1,
+            None,
+            "just under 2.5 a step never fires"
+        );
         // Large increments fire within a few steps: 7 a step from rest, in the
         // n steps that take 140 (1 - 0.95^n) past 50.
         let n = ((1.0 - 50.0 / 140.0_f64).ln() / 0.95_f64.ln()).ceil() as usize;

@@ -73,6 +73,9 @@ impl Algorithm1 {
 }
 
 impl Increment for Algorithm1 {
+    // Kept branch by branch as Algorithm 1 prints them, so it can be read against
+    // the paper line by line.
+    #[allow(clippy::if_same_then_else)]
     fn increment(&self, p: &HormonePerception, state: State, impatience: f64) -> f64 {
         // Line 1: only an explored neighbourhood or much asking stirs impatience.
         if !(p.lowest_ph > self.pheromone_ceiling || p.requests > self.request_ceiling) {
@@ -84,7 +87,9 @@ impl Increment for Algorithm1 {
         // line 3 reads the impatience after line 2's addition.
         if state == State::Snakebot && impatience + add >= 39.9 {
             add += 0.5001;
-        } else if matches!(state, State::Snakebot | State::Initiating | State::Docked) && p.module_impact > 0.0 {
+        } else if matches!(state, State::Snakebot | State::Initiating | State::Docked)
+            && p.module_impact > 0.0
+        {
             add += 5.0;
         } else if state == State::Swarming && p.largest_module_size < 6.0 {
             add += 5.0;
@@ -99,10 +104,19 @@ impl Increment for Algorithm1 {
 mod tests {
     use super::*;
 
-    const RULE: Algorithm1 = Algorithm1 { pheromone_ceiling: 600.0, request_ceiling: 100.0, head_modules: 1.0 };
+    const RULE: Algorithm1 = Algorithm1 {
+        pheromone_ceiling: 600.0,
+        request_ceiling: 100.0,
+        head_modules: 1.0,
+    };
 
     fn seen(lowest_ph: f64, requests: f64, largest: f64, impact: f64) -> HormonePerception {
-        HormonePerception { lowest_ph, requests, largest_module_size: largest, module_impact: impact }
+        HormonePerception {
+            lowest_ph,
+            requests,
+            largest_module_size: largest,
+            module_impact: impact,
+        }
     }
 
     #[test]
@@ -113,25 +127,58 @@ mod tests {
             assert_eq!(RULE.increment(&seen(599.0, 100.0, 0.0, 3.0), s, 45.0), 0.0);
         }
         // Line 1 by pheromone or by requests; no sub-condition: 2.
-        assert_eq!(RULE.increment(&seen(601.0, 0.0, 9.0, 0.0), Swarming, 0.0), 2.0);
-        assert_eq!(RULE.increment(&seen(0.0, 101.0, 9.0, 0.0), Swarming, 0.0), 2.0);
+        assert_eq!(
+            RULE.increment(&seen(601.0, 0.0, 9.0, 0.0), Swarming, 0.0),
+            2.0
+        );
+        assert_eq!(
+            RULE.increment(&seen(0.0, 101.0, 9.0, 0.0), Swarming, 0.0),
+            2.0
+        );
         // Lines 3-4: a moving Snakebot module near the ceiling.
-        assert_eq!(RULE.increment(&seen(700.0, 0.0, 15.0, 0.0), Snakebot, 37.9), 2.5001);
-        assert_eq!(RULE.increment(&seen(700.0, 0.0, 15.0, 0.0), Snakebot, 37.8), 2.0);
+        assert_eq!(
+            RULE.increment(&seen(700.0, 0.0, 15.0, 0.0), Snakebot, 37.9),
+            2.5001
+        );
+        assert_eq!(
+            RULE.increment(&seen(700.0, 0.0, 15.0, 0.0), Snakebot, 37.8),
+            2.0
+        );
         // Line 3 wins over line 5 for state 1 near the ceiling.
-        assert_eq!(RULE.increment(&seen(700.0, 0.0, 15.0, 4.0), Snakebot, 38.0), 2.5001);
+        assert_eq!(
+            RULE.increment(&seen(700.0, 0.0, 15.0, 4.0), Snakebot, 38.0),
+            2.5001
+        );
         // Lines 5-6: a smaller chain than the largest known, in states 1, 3 and 4.
         for s in [Snakebot, Initiating, Docked] {
             assert_eq!(RULE.increment(&seen(700.0, 0.0, 8.0, 3.0), s, 0.0), 7.0);
             assert_eq!(RULE.increment(&seen(700.0, 0.0, 8.0, 0.0), s, 0.0), 2.0);
         }
         // Lines 7-8: swarming with no large Snakebot about.
-        assert_eq!(RULE.increment(&seen(700.0, 0.0, 5.0, 5.0), Swarming, 0.0), 7.0);
-        assert_eq!(RULE.increment(&seen(700.0, 0.0, 6.0, 6.0), Swarming, 0.0), 2.0);
+        assert_eq!(
+            RULE.increment(&seen(700.0, 0.0, 5.0, 5.0), Swarming, 0.0),
+            7.0
+        );
+        assert_eq!(
+            RULE.increment(&seen(700.0, 0.0, 6.0, 6.0), Swarming, 0.0),
+            2.0
+        );
         // Lines 9-10: ready to join, fewer heads than NHEADMODULES.
-        assert_eq!(RULE.increment(&seen(700.0, 0.0, 0.0, 0.0), ReadyToJoin, 0.0), 7.0);
-        assert_eq!(RULE.increment(&seen(700.0, 0.0, 1.0, 1.0), ReadyToJoin, 0.0), 2.0);
-        let two_heads = Algorithm1 { head_modules: 2.0, ..RULE };
-        assert_eq!(two_heads.increment(&seen(700.0, 0.0, 1.0, 1.0), ReadyToJoin, 0.0), 7.0);
+        assert_eq!(
+            RULE.increment(&seen(700.0, 0.0, 0.0, 0.0), ReadyToJoin, 0.0),
+            7.0
+        );
+        assert_eq!(
+            RULE.increment(&seen(700.0, 0.0, 1.0, 1.0), ReadyToJoin, 0.0),
+            2.0
+        );
+        let two_heads = Algorithm1 {
+            head_modules: 2.0,
+            ..RULE
+        };
+        assert_eq!(
+            two_heads.increment(&seen(700.0, 0.0, 1.0, 1.0), ReadyToJoin, 0.0),
+            7.0
+        );
     }
 }

@@ -10,9 +10,9 @@ pub mod snakebot;
 pub mod swarm;
 
 pub use assemble::AssembleBrain;
+pub use docking::{Docking, DockingEvent, DockingParams, ModuleSizes, Phase, Trilateration};
 pub use hormone::{HormoneBrain, HormoneReading, Impatience};
 pub use increment::{Algorithm1, HormonePerception, Increment, Rule};
-pub use docking::{Docking, DockingEvent, DockingParams, ModuleSizes, Phase, Trilateration};
 pub use snakebot::{Gait, pitch_target};
 pub use swarm::{Layer, SwarmBrain};
 

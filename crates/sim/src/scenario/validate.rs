@@ -360,12 +360,18 @@ impl Scenario {
 
         let h = &self.hormone;
         if !(h.decay.is_finite() && h.decay > 0.0 && h.decay < 1.0) {
-            return Err(invalid("hormone.decay", format!("must be between 0 and 1, is {}", h.decay)));
+            return Err(invalid(
+                "hormone.decay",
+                format!("must be between 0 and 1, is {}", h.decay),
+            ));
         }
         positive("hormone.threshold", h.threshold)?;
         positive("hormone.update_interval", h.update_interval)?;
         if !matches!(h.initial_state, 0 | 2) {
-            return Err(invalid("hormone.initial_state", "robots start swarming: 0 or 2"));
+            return Err(invalid(
+                "hormone.initial_state",
+                "robots start swarming: 0 or 2",
+            ));
         }
         non_negative("hormone.pheromone_ceiling", h.pheromone_ceiling)?;
         non_negative("hormone.request_ceiling", h.request_ceiling)?;
