@@ -7,30 +7,19 @@ use std::sync::Arc;
 use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::{Outcome, Scenario, World};
 
-/// Seeds 1..=5 of the corridor under Algorithm 1 with `heads` heads, two at a time.
+mod common;
+
+/// Seeds 1..=5 of the corridor under Algorithm 1 with `heads` heads.
 fn trials(heads: usize) -> Vec<Outcome> {
     let mut s = Scenario::corridor();
     s.hormone.head_modules = heads;
-    let scenario = Arc::new(s);
-    let seeds: Vec<u64> = (1..=5).collect();
-    let mut outcomes = Vec::new();
-    for pair in seeds.chunks(2) {
-        std::thread::scope(|sc| {
-            let runs: Vec<_> = pair
-                .iter()
-                .map(|&seed| {
-                    let scenario = scenario.clone();
-                    sc.spawn(move || {
-                        let mut w = World::with_controller(scenario, seed, ControllerKind::Hormone);
-                        w.run_until(1000.0, |_| {});
-                        w.outcome()
-                    })
-                })
-                .collect();
-            outcomes.extend(runs.into_iter().map(|h| h.join().unwrap()));
-        });
-    }
-    outcomes
+    let worlds = common::trials(
+        &Arc::new(s),
+        ControllerKind::Hormone,
+        &[1, 2, 3, 4, 5],
+        1000.0,
+    );
+    worlds.iter().map(World::outcome).collect()
 }
 
 #[test]

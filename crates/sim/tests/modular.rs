@@ -9,7 +9,7 @@ use std::sync::Arc;
 use snakeswarm_sim::arena::{Arena, BoxKind};
 use snakeswarm_sim::physics::Physics;
 use snakeswarm_sim::scenario::{ControllerKind, WallKind};
-use snakeswarm_sim::{Scenario, World};
+use snakeswarm_sim::Scenario;
 
 #[test]
 fn a_single_robot_driven_at_the_low_wall_never_crosses_it() {
@@ -44,21 +44,11 @@ fn a_single_robot_driven_at_the_low_wall_never_crosses_it() {
 #[test]
 fn the_assembled_snakebot_climbs_both_low_walls_and_stops_at_the_high_walls() {
     let scenario = Arc::new(Scenario::corridor());
-    let seeds = [1u64, 2, 3, 4, 5];
-    let outcomes: Vec<_> = std::thread::scope(|s| {
-        let runs: Vec<_> = seeds
-            .iter()
-            .map(|&seed| {
-                let scenario = scenario.clone();
-                s.spawn(move || {
-                    let mut w = World::with_controller(scenario, seed, ControllerKind::Assemble);
-                    w.run_until(750.0, |_| {});
-                    (w.outcome(), w.metrics().reached_x.clone())
-                })
-            })
-            .collect();
-        runs.into_iter().map(|h| h.join().unwrap()).collect()
-    });
+    let worlds = common::trials(&scenario, ControllerKind::Assemble, &[1, 2, 3, 4, 5], 750.0);
+    let outcomes: Vec<_> = worlds
+        .iter()
+        .map(|w| (w.outcome(), w.metrics().reached_x.clone()))
+        .collect();
     let arena = Arena::new(&scenario);
     let last_low = arena
         .obstacles()

@@ -47,7 +47,9 @@ struct Harness {
 impl Harness {
     /// Robots at `poses` (x, y, heading); robot `initiator` initiates.
     fn new(poses: &[(f64, f64, f64)], initiator: usize, seed: u64) -> Self {
-        let scenario = Scenario::corridor();
+        // The robots are placed where the test wants them: no lead-out east first.
+        let mut scenario = Scenario::corridor();
+        scenario.docking.lead_out = 0.0;
         let bots = poses
             .iter()
             .map(|&(x, y, h)| Bot {
@@ -371,7 +373,9 @@ fn a_lone_initiator_gives_up_and_returns_to_the_swarm() {
     let mut sent = Vec::new();
     let mut heading: f64 = 1.0;
     let mut gave_up = None;
-    for k in 0..400 {
+    let d_spec = &scenario.docking;
+    let patience = d_spec.lead_out + d_spec.reply_window * d_spec.request_attempts as f64 + 10.0;
+    for k in 0..(patience / dt) as usize {
         let p = Perception {
             me: 4,
             time: k as f64 * dt,
@@ -394,8 +398,8 @@ fn a_lone_initiator_gives_up_and_returns_to_the_swarm() {
     }
     let t = gave_up.expect("the initiator gave up");
     assert!(
-        t >= scenario.docking.reply_window,
-        "it waited the reply window"
+        t >= d_spec.lead_out + d_spec.reply_window * d_spec.request_attempts as f64,
+        "it led out, then asked as often as it may, each time waiting the reply window"
     );
     assert!(heading.abs() < 0.05, "it faced east first");
     assert!(sent.contains(&Message::DockRequest { chain: 4, size: 1 }));

@@ -59,7 +59,7 @@ fn impossible_values_name_their_key_path() {
             "positive",
         ),
         (
-            ("gaps = [[0.0, 0.12]]", "gaps = [[0.5, 0.2]]"),
+            ("gaps = [[0.0, 0.2]]", "gaps = [[0.5, 0.2]]"),
             "arena.walls[2].gaps[0]",
             "low < high",
         ),
@@ -107,7 +107,7 @@ fn malformed_files_are_parse_errors_naming_the_problem() {
     assert!(syntax.contains(FILE) && syntax.contains("line"), "{syntax}");
 
     let unknown_controller = refused(&edited(
-        "controller = \"swarm\"",
+        "controller = \"hormone\"",
         "controller = \"telepathy\"",
     ))
     .to_string();

@@ -8,23 +8,15 @@ use snakeswarm_sim::{Scenario, World};
 
 const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 
-/// Runs one trial per seed, on as many threads as there are seeds.
+mod common;
+
 fn trials(seconds: f64, seeds: &[u64]) -> Vec<World> {
-    let scenario = Arc::new(Scenario::corridor());
-    std::thread::scope(|s| {
-        let handles: Vec<_> = seeds
-            .iter()
-            .map(|&seed| {
-                let scenario = scenario.clone();
-                s.spawn(move || {
-                    let mut w = World::with_controller(scenario, seed, ControllerKind::Swarm);
-                    w.run_until(seconds, |_| {});
-                    w
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    })
+    common::trials(
+        &Arc::new(Scenario::corridor()),
+        ControllerKind::Swarm,
+        seeds,
+        seconds,
+    )
 }
 
 #[test]

@@ -138,7 +138,7 @@ mod tests {
         // Lines 3-4: a moving Snakebot module near the ceiling.
         assert_eq!(
             RULE.increment(&seen(700.0, 0.0, 15.0, 0.0), Snakebot, 37.9),
-            2.5001
+            2.0 + 0.5001
         );
         assert_eq!(
             RULE.increment(&seen(700.0, 0.0, 15.0, 0.0), Snakebot, 37.8),
@@ -147,7 +147,7 @@ mod tests {
         // Line 3 wins over line 5 for state 1 near the ceiling.
         assert_eq!(
             RULE.increment(&seen(700.0, 0.0, 15.0, 4.0), Snakebot, 38.0),
-            2.5001
+            2.0 + 0.5001
         );
         // Lines 5-6: a smaller chain than the largest known, in states 1, 3 and 4.
         for s in [Snakebot, Initiating, Docked] {

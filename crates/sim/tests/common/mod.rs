@@ -31,3 +31,33 @@ pub fn run(p: &mut Physics, s: &Scenario, seconds: f64) {
 pub fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
+
+/// Runs one trial of `seconds` per seed with every robot on `controller`, two
+/// trials at a time (this machine has two cores), and returns the worlds in seed
+/// order.
+pub fn trials(
+    scenario: &std::sync::Arc<Scenario>,
+    controller: snakeswarm_sim::scenario::ControllerKind,
+    seeds: &[u64],
+    seconds: f64,
+) -> Vec<snakeswarm_sim::World> {
+    let mut worlds = Vec::new();
+    for pair in seeds.chunks(2) {
+        std::thread::scope(|s| {
+            let runs: Vec<_> = pair
+                .iter()
+                .map(|&seed| {
+                    let scenario = scenario.clone();
+                    s.spawn(move || {
+                        let mut w =
+                            snakeswarm_sim::World::with_controller(scenario, seed, controller);
+                        w.run_until(seconds, |_| {});
+                        w
+                    })
+                })
+                .collect();
+            worlds.extend(runs.into_iter().map(|h| h.join().unwrap()));
+        });
+    }
+    worlds
+}
