@@ -6,10 +6,10 @@ mod common;
 
 use std::sync::Arc;
 
+use snakeswarm_sim::Scenario;
 use snakeswarm_sim::arena::{Arena, BoxKind};
 use snakeswarm_sim::physics::Physics;
 use snakeswarm_sim::scenario::{ControllerKind, WallKind};
-use snakeswarm_sim::Scenario;
 
 #[test]
 fn a_single_robot_driven_at_the_low_wall_never_crosses_it() {
