@@ -223,7 +223,7 @@ impl Timeline {
     fn new() -> Self {
         Self {
             csv: String::from(
-                "time_s,robot,state,impatience,x,y,z,lowestPH,requests,largestModuleSize,moduleImpact\n",
+                "time_s,robot,state,impatience,x,y,z,lowestPH,requests,largestModuleSize,moduleImpact,activity\n",
             ),
         }
     }
@@ -237,14 +237,15 @@ impl Timeline {
             // Writing to a String cannot fail.
             let _ = writeln!(
                 self.csv,
-                "{:.3},{i},{},{:.4},{x:.4},{y:.4},{z:.4},{:.2},{},{},{}",
+                "{:.3},{i},{},{:.4},{x:.4},{y:.4},{z:.4},{:.2},{},{},{},{}",
                 world.time(),
                 r.state.number(),
                 h.impatience,
                 p.lowest_ph,
                 p.requests,
                 p.largest_module_size,
-                p.module_impact
+                p.module_impact,
+                r.activity
             );
         }
     }

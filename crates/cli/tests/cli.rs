@@ -65,6 +65,26 @@ fn run_json_prints_one_summary_object_and_out_writes_files() {
         written["checkpoints_visited"],
         summary["checkpoints_visited"]
     );
+    let timeline = std::fs::read_to_string(dir.join("timeline.csv")).unwrap();
+    let mut lines = timeline.lines();
+    let header = lines.next().unwrap();
+    for column in [
+        "time_s",
+        "robot",
+        "state",
+        "impatience",
+        "lowestPH",
+        "requests",
+        "largestModuleSize",
+        "moduleImpact",
+    ] {
+        assert!(
+            header.split(',').any(|c| c == column),
+            "timeline lacks `{column}`: {header}"
+        );
+    }
+    // A row per robot at t = 0 and at each whole simulated second.
+    assert_eq!(lines.count(), 15 * 4);
     let pngs: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .filter_map(|e| e.ok())

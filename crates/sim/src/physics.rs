@@ -257,12 +257,6 @@ impl Physics {
         }
     }
 
-    /// Robot `i`'s speed over the floor, m/s.
-    pub fn speed(&self, i: usize) -> f64 {
-        let v = self.shell(i).linvel();
-        (v.x as f64).hypot(v.y as f64)
-    }
-
     /// What robot `i`'s IR rays see: per ray, the distance from the shell's surface
     /// to the first wall or robot within range, or `None`.
     ///

@@ -160,11 +160,6 @@ impl Radio {
         self.in_flight.extend(messages.iter().map(|m| (from, *m)));
     }
 
-    /// Whether anything is waiting to be delivered.
-    pub fn is_idle(&self) -> bool {
-        self.in_flight.is_empty()
-    }
-
     /// Delivers everything queued since the last call to the robots at `positions`
     /// (indexed by address) within range: each inbox is cleared first, then filled
     /// in sending order. A robot never hears itself.
