@@ -55,7 +55,8 @@ struct Row {
     median_max_snakebot_size: f64,
 }
 
-fn median(mut v: Vec<f64>) -> Option<f64> {
+/// The median of `v`, `None` when it is empty.
+pub fn median(mut v: Vec<f64>) -> Option<f64> {
     v.sort_by(f64::total_cmp);
     let n = v.len();
     match n {

@@ -3,6 +3,8 @@
 mod bench;
 mod calibrate;
 mod climb;
+mod evaluate;
+mod evolve;
 mod experiment;
 mod gp;
 mod output;
@@ -34,6 +36,10 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// The climbing table: which Snakebot lengths cross which low walls.
     Climb(climb::ClimbArgs),
+    /// Evolve the impatience rule by genetic programming (§5, Table 3).
+    Evolve(evolve::EvolveArgs),
+    /// Re-run a genome's evolved rule on fresh seeds (§5's robustness check).
+    Evaluate(evaluate::EvaluateArgs),
     /// The paper's experiments over many seeds.
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
@@ -76,6 +82,8 @@ fn main() -> ExitCode {
         Command::Bench(args) => bench::bench(args),
         Command::Calibrate(args) => calibrate::calibrate(args),
         Command::Climb(args) => climb::climb_table(args),
+        Command::Evaluate(args) => evaluate::evaluate(args),
+        Command::Evolve(args) => evolve::evolve(args),
         Command::Experiment(command) => experiment::experiment(command),
         Command::Gp(command) => gp::gp(command),
     };

@@ -7,6 +7,7 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 use clap::Args;
 use serde::Serialize;
+use snakeswarm_sim::robot::{GenomeRule, Rule};
 use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::{Outcome, World};
 
@@ -24,9 +25,10 @@ pub struct RunArgs {
     /// Simulated seconds to run (default: the scenario's trial length).
     #[arg(long)]
     seconds: Option<f64>,
-    /// The robots' controller: swarm, assemble or hormone (default: the scenario's).
+    /// The robots' controller: hormone, swarm, assemble, or a genome file (.xml)
+    /// whose evolved rule replaces Algorithm 1 (default: the scenario's).
     #[arg(long)]
-    controller: Option<ControllerKind>,
+    controller: Option<String>,
     /// Algorithm 1's NHEADMODULES, the robots that may initiate a Snakebot.
     #[arg(long)]
     heads: Option<usize>,
@@ -45,6 +47,29 @@ pub struct RunArgs {
     json: bool,
 }
 
+/// What `--controller` names.
+pub enum Controller {
+    /// A built-in controller.
+    Kind(ControllerKind),
+    /// The hormone controller with an evolved rule from a genome file.
+    Evolved(Rule),
+}
+
+/// Reads a `--controller` value: a built-in name, or a genome file.
+pub fn controller(value: &str) -> Result<Controller> {
+    if let Ok(kind) = value.parse::<ControllerKind>() {
+        return Ok(Controller::Kind(kind));
+    }
+    let path = std::path::Path::new(value);
+    if value.ends_with(".xml") || path.is_file() {
+        let rule = GenomeRule::from_file(path)?;
+        return Ok(Controller::Evolved(Rule::Custom(Arc::new(rule))));
+    }
+    bail!(
+        "--controller: unknown controller `{value}` (known: hormone, swarm, assemble, or a genome .xml file)"
+    )
+}
+
 /// The summary of one run: the deterministic outcome plus how long it took.
 #[derive(Serialize)]
 struct Summary {
@@ -57,9 +82,19 @@ struct Summary {
 /// Runs `snakeswarm run`.
 pub fn run(args: RunArgs) -> Result<()> {
     let mut scenario = load_scenario(&args.scenario)?;
-    if let Some(c) = args.controller {
-        scenario.controller = c;
-    }
+    let rule = match &args.controller {
+        Some(c) => match controller(c)? {
+            Controller::Kind(kind) => {
+                scenario.controller = kind;
+                None
+            }
+            Controller::Evolved(rule) => {
+                scenario.controller = ControllerKind::Hormone;
+                Some(rule)
+            }
+        },
+        None => None,
+    };
     if let Some(h) = args.heads {
         if h == 0 {
             bail!("--heads must be at least 1");
@@ -90,8 +125,11 @@ pub fn run(args: RunArgs) -> Result<()> {
         ensure_dir(dir)?;
     }
     let seed = args.seed.unwrap_or(scenario.seed);
-    let mut world = World::new(Arc::new(scenario), seed);
-    // The controller is in the scenario, which --controller has already set.
+    let scenario = Arc::new(scenario);
+    let mut world = match rule {
+        Some(rule) => World::with_rule(scenario, seed, rule),
+        None => World::new(scenario, seed),
+    };
 
     let bar = progress_bar(seconds.round() as u64, "sim s");
     let started = Instant::now();

@@ -136,3 +136,103 @@ fn bad_input_is_refused_with_a_clear_message_and_a_failing_exit() {
         }
     }
 }
+
+#[test]
+fn a_genome_file_drives_the_hormone_and_a_bad_one_is_refused() {
+    let genome = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../genomes/hand_written.xml"
+    );
+    let o = snakeswarm(&["run", "--controller", genome, "--seconds", "2", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["controller"], "hormone");
+
+    let dir = temp_dir("genome");
+    let bad = dir.join("four_trees.xml");
+    let text = std::fs::read_to_string(genome).unwrap();
+    let start = text.find("  <tree name=\"state4\">").unwrap();
+    let end = text.rfind("</genome>").unwrap();
+    std::fs::write(
+        &bad,
+        format!("{}{}", &text[..start], &text[end..]).replace("trees=\"5\"", "trees=\"4\""),
+    )
+    .unwrap();
+    for command in [
+        vec!["run", "--controller", bad.to_str().unwrap()],
+        vec!["evaluate", bad.to_str().unwrap()],
+    ] {
+        let o = snakeswarm(&command);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success(),
+            "{command:?} accepted a genome without a state-4 tree"
+        );
+        assert!(
+            stderr.contains("four_trees.xml") && stderr.contains("state4"),
+            "{stderr}"
+        );
+    }
+}
+
+#[test]
+fn evolution_is_the_same_on_one_and_two_threads_and_never_loses_its_best() {
+    let logbook = |threads: &str| -> Vec<Vec<String>> {
+        let dir = temp_dir(&format!("evolve-{threads}"));
+        let out = dir.join("run");
+        let o = snakeswarm(&[
+            "evolve",
+            "--out",
+            out.to_str().unwrap(),
+            "--population",
+            "6",
+            "--generations",
+            "3",
+            "--elite",
+            "1",
+            "--trial-seconds",
+            "40",
+            "--threads",
+            threads,
+            "--seed",
+            "5",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let again = snakeswarm(&[
+            "evolve",
+            "--out",
+            out.to_str().unwrap(),
+            "--population",
+            "6",
+        ]);
+        assert!(
+            !again.status.success(),
+            "a second evolve into a non-empty folder must refuse"
+        );
+        assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+        assert!(out.join("best.xml").is_file() && out.join("run.json").is_file());
+        let text = std::fs::read_to_string(out.join("logbook.csv")).unwrap();
+        let mut rows = text
+            .lines()
+            .map(|l| l.split(',').map(String::from).collect::<Vec<_>>());
+        let header = rows.next().unwrap();
+        let wall = header.iter().position(|c| c == "wall_seconds").unwrap();
+        rows.map(|mut r| {
+            r.remove(wall);
+            r
+        })
+        .collect()
+    };
+    let one = logbook("1");
+    assert_eq!(one.len(), 3);
+    assert_eq!(
+        one,
+        logbook("2"),
+        "the logbook does not depend on the thread count"
+    );
+    let best: Vec<f64> = one.iter().map(|r| r[1].parse().unwrap()).collect();
+    assert!(
+        best.windows(2).all(|w| w[1] >= w[0]),
+        "elitism keeps the best: {best:?}"
+    );
+}

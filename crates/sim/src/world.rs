@@ -60,8 +60,25 @@ impl World {
         Self::with_controller(scenario, seed, controller)
     }
 
+    /// A trial at time 0 whose robots all run the hormone controller with `rule`
+    /// (an evolved genome, say) in place of Algorithm 1.
+    pub fn with_rule(scenario: Arc<Scenario>, seed: u64, rule: Rule) -> Self {
+        Self::build(scenario, seed, ControllerKind::Hormone, Some(rule))
+    }
+
     /// A trial at time 0 whose robots all run `controller`.
     pub fn with_controller(scenario: Arc<Scenario>, seed: u64, controller: ControllerKind) -> Self {
+        Self::build(scenario, seed, controller, None)
+    }
+
+    fn build(
+        scenario: Arc<Scenario>,
+        seed: u64,
+        controller: ControllerKind,
+        rule: Option<Rule>,
+    ) -> Self {
+        let rule =
+            rule.unwrap_or_else(|| Rule::Algorithm1(Algorithm1::from_spec(&scenario.hormone)));
         let arena = Arena::new(&scenario);
         let starts = start_poses(&scenario, seed);
         let physics = Physics::new(&scenario, &arena, &starts);
@@ -90,12 +107,9 @@ impl World {
                         Some(i) == initiator,
                         brain_seed,
                     )),
-                    ControllerKind::Hormone => Box::new(HormoneBrain::new(
-                        &scenario,
-                        i,
-                        Rule::Algorithm1(Algorithm1::from_spec(&scenario.hormone)),
-                        brain_seed,
-                    )),
+                    ControllerKind::Hormone => {
+                        Box::new(HormoneBrain::new(&scenario, i, rule.clone(), brain_seed))
+                    }
                 }
             })
             .collect();

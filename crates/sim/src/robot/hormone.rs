@@ -7,6 +7,9 @@
 //! reconfiguration protocol: 2 -> 4 on docking, 3 -> 0 for a head nobody answers,
 //! 3 or 4 -> 1 when the chain starts.
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
 use super::docking::{Docking, DockingEvent, DockingParams, ModuleSizes};
 use super::increment::{HormonePerception, Rule};
 use super::swarm::SwarmParams;
@@ -84,6 +87,8 @@ pub struct HormoneBrain {
     /// Seconds between hormone updates, and when the next is due.
     update_interval: f64,
     next_update: f64,
+    /// The stream of the rule's random input.
+    rng: ChaCha8Rng,
 }
 
 impl HormoneBrain {
@@ -111,6 +116,7 @@ impl HormoneBrain {
             reading: HormoneReading::default(),
             update_interval: h.update_interval,
             next_update: 0.0,
+            rng: ChaCha8Rng::seed_from_u64(crate::seed::mix(seed)),
         }
     }
 
@@ -138,6 +144,7 @@ impl HormoneBrain {
             requests: self.requests as f64,
             largest_module_size: largest as f64,
             module_impact: largest.saturating_sub(own) as f64,
+            random: self.rng.random(),
         }
     }
 

@@ -21,6 +21,9 @@ pub struct HormonePerception {
     /// `moduleImpact`: `largestModuleSize` minus the size of the robot's own
     /// Snakebot (0 when it is in none).
     pub module_impact: f64,
+    /// A fresh uniform number in [0, 1) from the robot's own stream, for evolved
+    /// rules with a random input (the paper's Discussion); Algorithm 1 ignores it.
+    pub random: f64,
 }
 
 /// A secretion rule, as something a robot can evaluate. Implemented by Algorithm 1
@@ -116,6 +119,7 @@ mod tests {
             requests,
             largest_module_size: largest,
             module_impact: impact,
+            random: 0.0,
         }
     }
 

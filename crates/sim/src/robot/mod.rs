@@ -4,6 +4,7 @@
 
 pub mod assemble;
 pub mod docking;
+pub mod evolved;
 pub mod hormone;
 pub mod increment;
 pub mod snakebot;
@@ -11,6 +12,7 @@ pub mod swarm;
 
 pub use assemble::AssembleBrain;
 pub use docking::{Docking, DockingEvent, DockingParams, ModuleSizes, Phase, Trilateration};
+pub use evolved::GenomeRule;
 pub use hormone::{HormoneBrain, HormoneReading, Impatience};
 pub use increment::{Algorithm1, HormonePerception, Increment, Rule};
 pub use snakebot::{Gait, pitch_target};

@@ -1,0 +1,253 @@
+//! `snakeswarm evolve`: the paper's GP experiment (§5, Table 3). Each individual is
+//! an impatience increment rule, scored by Equation 2 over a trial of 15 robots
+//! all running it. A run can be stopped at any time and resumed, bit for bit.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use serde::{Deserialize, Serialize};
+use snakeswarm_gp::{Config, Evaluation, Genome, ParallelEvaluator, PrimitiveSet, Progress, Run};
+use snakeswarm_sim::robot::Rule;
+use snakeswarm_sim::robot::evolved::{self, GenomeRule, SINGLE_TREE, STATE_TREES};
+use snakeswarm_sim::{Scenario, World};
+
+use crate::output::{ensure_dir, load_scenario, progress_bar, write_atomic};
+
+/// How many trees a genome has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Trees {
+    /// One tree per robot state (DESIGN §2).
+    PerState,
+    /// One tree for all states, as the paper's single parse tree.
+    Single,
+}
+
+/// Arguments of `snakeswarm evolve`.
+#[derive(Args)]
+pub struct EvolveArgs {
+    /// Folder for the logbook, the genomes, the checkpoint and run.json.
+    #[arg(long, required_unless_present = "resume")]
+    out: Option<PathBuf>,
+    /// Continue the run in this folder where it stopped.
+    #[arg(long, conflicts_with = "out")]
+    resume: Option<PathBuf>,
+    /// Start afresh in a folder that holds an earlier run, replacing it.
+    #[arg(long)]
+    force: bool,
+    /// A built-in scenario's name or a scenario file.
+    #[arg(long, default_value = "corridor")]
+    scenario: String,
+    /// Individuals per generation (Table 3: 200).
+    #[arg(long, default_value_t = 200)]
+    population: usize,
+    /// Generations, the initial one included (Table 3: 40).
+    #[arg(long, default_value_t = 40)]
+    generations: usize,
+    /// Individuals copied unchanged (Table 3: 10).
+    #[arg(long, default_value_t = 10)]
+    elite: usize,
+    /// Simulated seconds of one trial (Table 3: 1000; default: the scenario's).
+    #[arg(long)]
+    trial_seconds: Option<f64>,
+    /// Trials per individual, on different seeds; the fitness is their mean.
+    #[arg(long, default_value_t = 1)]
+    repeats: usize,
+    /// The run's seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Trials at once (0: one per core); results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// One tree per state, or a single tree.
+    #[arg(long, value_enum, default_value = "per-state")]
+    trees: Trees,
+    /// Give the rules a random input in [0, 1] (the paper's Discussion).
+    #[arg(long)]
+    random: bool,
+}
+
+/// What `run.json` holds: the settings a resumed run needs, and the results.
+#[derive(Serialize, Deserialize)]
+struct RunFile {
+    version: String,
+    scenario: String,
+    trial_seconds: f64,
+    trees: Trees,
+    random: bool,
+    threads_hint: usize,
+    gp: Config,
+    results: Option<Results>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Results {
+    generations_done: usize,
+    evaluations: u64,
+    best_fitness: Option<f64>,
+    best_genome: String,
+    wall_s: f64,
+    finished: bool,
+}
+
+const RUN_FILE: &str = "run.json";
+const SCENARIO_FILE: &str = "scenario.toml";
+
+/// The fitness of Equation 2: one trial of the scenario with every robot's
+/// hormone secreting by the genome.
+struct TrialFitness {
+    scenario: Arc<Scenario>,
+    primitives: PrimitiveSet,
+    seconds: f64,
+}
+
+impl snakeswarm_gp::Fitness for TrialFitness {
+    fn evaluate(&self, genome: &Genome, seed: u64) -> Evaluation {
+        // Every genome the engine breeds compiles against its own set; a failure
+        // here would be a bug, scored as nothing rather than a crash.
+        let Ok(rule) = GenomeRule::new(genome, &self.primitives, "genome") else {
+            return Evaluation::new(0.0);
+        };
+        let mut world = World::with_rule(self.scenario.clone(), seed, Rule::Custom(Arc::new(rule)));
+        world.run_until(self.seconds, |_| {});
+        let o = world.outcome();
+        Evaluation::new(o.fitness)
+            .with("robots_cleared", o.robots_cleared as f64)
+            .with("checkpoints_visited", o.checkpoints_visited as f64)
+            .with("max_snakebot_size", o.max_snakebot_size as f64)
+    }
+}
+
+/// Runs `snakeswarm evolve`.
+pub fn evolve(a: EvolveArgs) -> Result<()> {
+    let (dir, mut run, file, scenario) = match &a.resume {
+        Some(dir) => resume(dir)?,
+        None => start(&a)?,
+    };
+    let primitives = evolved::primitive_set(file.random);
+    let fitness = TrialFitness {
+        scenario: Arc::new(scenario),
+        primitives,
+        seconds: file.trial_seconds,
+    };
+    let evaluator = ParallelEvaluator::new(fitness, a.threads)?;
+
+    let per_generation = (file.gp.population * file.gp.repeats) as u64;
+    let done = run.logbook().len() as u64 * per_generation;
+    let bar = progress_bar(file.gp.generations as u64 * per_generation, "trials");
+    bar.set_position(done);
+    bar.reset_eta();
+    let progress =
+        |p: Progress| bar.set_position(p.generation as u64 * per_generation + p.done as u64);
+    let outcome = run.run_to_end(&evaluator, &progress, &mut |row| {
+        let line = format!(
+            "generation {:>3}: best {:.1}, mean {:.1}, {} evaluations",
+            row.generation, row.best, row.mean, row.evaluations
+        );
+        // Without a terminal the bar is hidden; a log still gets a line a generation.
+        if bar.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            bar.println(line);
+        }
+        snakeswarm_gp::Control::Continue
+    });
+    bar.finish_and_clear();
+    let outcome = outcome?;
+    write_run_file(&dir, file, &run)?;
+    let best = run.best().map(|b| b.evaluation.fitness);
+    println!(
+        "{:?} after {} generations, {} evaluations; best fitness {}; {}",
+        outcome,
+        run.logbook().len(),
+        run.total_evaluations(),
+        best.map_or("none".into(), |b| b.to_string()),
+        dir.join("best.xml").display()
+    );
+    Ok(())
+}
+
+fn start(a: &EvolveArgs) -> Result<(PathBuf, Run, RunFile, Scenario)> {
+    let dir = a.out.clone().expect("clap requires --out without --resume");
+    if dir.exists()
+        && std::fs::read_dir(&dir)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(false)
+    {
+        if !a.force {
+            bail!(
+                "{} is not empty: continue that run with --resume {}, or replace it with --force",
+                dir.display(),
+                dir.display()
+            );
+        }
+        std::fs::remove_dir_all(&dir).with_context(|| format!("cannot clear {}", dir.display()))?;
+    }
+    let mut scenario = load_scenario(&a.scenario)?;
+    let trial_seconds = a.trial_seconds.unwrap_or(scenario.trial_seconds);
+    if !(trial_seconds.is_finite() && trial_seconds > 0.0) {
+        bail!("--trial-seconds must be positive");
+    }
+    scenario.trial_seconds = trial_seconds;
+    let tree_names = match a.trees {
+        Trees::PerState => STATE_TREES.iter().map(|s| s.to_string()).collect(),
+        Trees::Single => vec![SINGLE_TREE.to_string()],
+    };
+    let gp = Config {
+        tree_names,
+        population: a.population,
+        elites: a.elite,
+        generations: a.generations,
+        repeats: a.repeats,
+        seed: a.seed,
+        // Trials differ by seed, so identical genomes are evaluated again.
+        cache: false,
+        ..Config::default()
+    };
+    ensure_dir(&dir)?;
+    write_atomic(&dir.join(SCENARIO_FILE), scenario.to_toml().as_bytes())?;
+    let file = RunFile {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        scenario: scenario.name.clone(),
+        trial_seconds,
+        trees: a.trees,
+        random: a.random,
+        threads_hint: a.threads,
+        gp: gp.clone(),
+        results: None,
+    };
+    write_atomic(
+        &dir.join(RUN_FILE),
+        serde_json::to_string_pretty(&file)?.as_bytes(),
+    )?;
+    let run = Run::new(gp, evolved::primitive_set(a.random), Some(&dir))?;
+    Ok((dir, run, file, scenario))
+}
+
+fn resume(dir: &Path) -> Result<(PathBuf, Run, RunFile, Scenario)> {
+    let path = dir.join(RUN_FILE);
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let file: RunFile = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a run file", path.display()))?;
+    let scenario = Scenario::from_file(&dir.join(SCENARIO_FILE))?;
+    let run = Run::resume(dir)?;
+    Ok((dir.to_path_buf(), run, file, scenario))
+}
+
+fn write_run_file(dir: &Path, mut file: RunFile, run: &Run) -> Result<()> {
+    file.results = Some(Results {
+        generations_done: run.logbook().len(),
+        evaluations: run.total_evaluations(),
+        best_fitness: run.best().map(|b| b.evaluation.fitness),
+        best_genome: "best.xml".into(),
+        wall_s: run.wall_seconds(),
+        finished: run.is_finished(),
+    });
+    write_atomic(
+        &dir.join(RUN_FILE),
+        serde_json::to_string_pretty(&file)?.as_bytes(),
+    )
+}
