@@ -5,11 +5,10 @@ use std::sync::Arc;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use rayon::prelude::*;
 use serde::Serialize;
 use snakeswarm_sim::climb::climb;
 
-use crate::output::{load_scenario, progress_bar};
+use crate::output::{load_scenario, run_trials};
 
 /// Arguments of `snakeswarm climb`.
 #[derive(Args)]
@@ -74,21 +73,9 @@ pub fn climb_table(args: ClimbArgs) -> Result<()> {
                 .flat_map(move |&h| (1..=args.seeds).map(move |s| (l, h, s)))
         })
         .collect();
-    let bar = progress_bar(trials.len() as u64, "trials");
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads)
-        .build()?;
-    let outcomes: Vec<_> = pool.install(|| {
-        trials
-            .par_iter()
-            .map(|&(l, h, s)| {
-                let o = climb(&scenario, l, h / 100.0, s, args.seconds);
-                bar.inc(1);
-                o
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
+    let outcomes = run_trials(args.threads, &trials, |&(l, h, s)| {
+        climb(&scenario, l, h / 100.0, s, args.seconds)
+    })?;
     let per_cell = args.seeds as usize;
     let cells: Vec<Cell> = trials
         .chunks(per_cell)

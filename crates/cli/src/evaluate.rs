@@ -5,12 +5,11 @@ use std::sync::Arc;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use rayon::prelude::*;
 use serde::Serialize;
 use snakeswarm_sim::robot::{GenomeRule, Rule};
 use snakeswarm_sim::{Outcome, World};
 
-use crate::output::{load_scenario, progress_bar};
+use crate::output::{load_scenario, run_trials};
 
 /// Arguments of `snakeswarm evaluate`.
 #[derive(Args)]
@@ -56,22 +55,11 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         bail!("--seeds and --seconds must be positive");
     }
     let seeds: Vec<u64> = (0..a.seeds).map(|k| a.first_seed + k).collect();
-    let bar = progress_bar(seeds.len() as u64, "trials");
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads)
-        .build()?;
-    let outcomes: Vec<Outcome> = pool.install(|| {
-        seeds
-            .par_iter()
-            .map(|&seed| {
-                let mut w = World::with_rule(scenario.clone(), seed, rule.clone());
-                w.run_until(seconds, |_| {});
-                bar.inc(1);
-                w.outcome()
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
+    let outcomes: Vec<Outcome> = run_trials(a.threads, &seeds, |&seed| {
+        let mut w = World::with_rule(scenario.clone(), seed, rule.clone());
+        w.run_until(seconds, |_| {});
+        w.outcome()
+    })?;
     let fitnesses: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
     let report = Report {
         genome: a.genome.display().to_string(),

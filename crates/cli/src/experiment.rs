@@ -4,12 +4,11 @@ use std::sync::Arc;
 
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
-use rayon::prelude::*;
 use serde::Serialize;
 use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::{Outcome, World};
 
-use crate::output::{load_scenario, progress_bar};
+use crate::output::{load_scenario, run_trials};
 
 /// `snakeswarm experiment` subcommands.
 #[derive(Subcommand)]
@@ -90,22 +89,11 @@ pub fn experiment(command: ExperimentCommand) -> Result<()> {
     let trials: Vec<(usize, u64)> = (0..a.heads.len())
         .flat_map(|k| (1..=a.seeds).map(move |seed| (k, seed)))
         .collect();
-    let bar = progress_bar(trials.len() as u64, "trials");
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads)
-        .build()?;
-    let outcomes: Vec<Outcome> = pool.install(|| {
-        trials
-            .par_iter()
-            .map(|&(k, seed)| {
-                let mut w = World::new(scenarios[k].clone(), seed);
-                w.run_until(seconds, |_| {});
-                bar.inc(1);
-                w.outcome()
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
+    let outcomes: Vec<Outcome> = run_trials(a.threads, &trials, |&(k, seed)| {
+        let mut w = World::new(scenarios[k].clone(), seed);
+        w.run_until(seconds, |_| {});
+        w.outcome()
+    })?;
     let rows: Vec<Row> = a
         .heads
         .iter()

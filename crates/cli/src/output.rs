@@ -60,3 +60,29 @@ pub fn ensure_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create the output folder {}", dir.display()))
 }
+
+/// Runs `trial` on every item, `threads` at a time (0: one per core), with a
+/// progress bar; results come back in item order, whatever the thread count.
+pub fn run_trials<I: Sync, T: Send>(
+    threads: usize,
+    items: &[I],
+    trial: impl Fn(&I) -> T + Sync,
+) -> Result<Vec<T>> {
+    use rayon::prelude::*;
+    let bar = progress_bar(items.len() as u64, "trials");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let results = pool.install(|| {
+        items
+            .par_iter()
+            .map(|item| {
+                let result = trial(item);
+                bar.inc(1);
+                result
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    Ok(results)
+}
