@@ -8,6 +8,7 @@ use std::sync::Arc;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use serde::{Deserialize, Serialize};
+use snakeswarm_gp::seed::eval_seed;
 use snakeswarm_gp::{Config, Evaluation, Genome, ParallelEvaluator, PrimitiveSet, Progress, Run};
 use snakeswarm_sim::robot::Rule;
 use snakeswarm_sim::robot::evolved::{self, GenomeRule, SINGLE_TREE, STATE_TREES};
@@ -90,6 +91,17 @@ struct Results {
     best_genome: String,
     wall_s: f64,
     finished: bool,
+    /// Each generation's best, with the trial seeds of its fitness, so that
+    /// `best/gen-NNNNN.xml` can be replayed to exactly that fitness.
+    best_per_generation: Vec<GenerationBest>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct GenerationBest {
+    generation: usize,
+    genome: String,
+    fitness: f64,
+    seeds: Vec<u64>,
 }
 
 const RUN_FILE: &str = "run.json";
@@ -245,6 +257,18 @@ fn write_run_file(dir: &Path, mut file: RunFile, run: &Run) -> Result<()> {
         best_genome: "best.xml".into(),
         wall_s: run.wall_seconds(),
         finished: run.is_finished(),
+        best_per_generation: run
+            .best_per_generation()
+            .iter()
+            .map(|b| GenerationBest {
+                generation: b.generation,
+                genome: format!("best/gen-{:05}.xml", b.generation),
+                fitness: b.evaluation.fitness,
+                seeds: (0..file.gp.repeats as u64)
+                    .map(|r| eval_seed(file.gp.seed, b.generation as u64, b.index as u64, r))
+                    .collect(),
+            })
+            .collect(),
     });
     write_atomic(
         &dir.join(RUN_FILE),

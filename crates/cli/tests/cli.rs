@@ -2,6 +2,10 @@
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
+use std::sync::Arc;
+
+use snakeswarm_sim::robot::{GenomeRule, Rule};
+use snakeswarm_sim::{Scenario, World};
 
 fn snakeswarm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_snakeswarm"))
@@ -177,7 +181,7 @@ fn a_genome_file_drives_the_hormone_and_a_bad_one_is_refused() {
 
 #[test]
 fn evolution_is_the_same_on_one_and_two_threads_and_never_loses_its_best() {
-    let logbook = |threads: &str| -> Vec<Vec<String>> {
+    let logbook = |threads: &str| -> (PathBuf, Vec<Vec<String>>) {
         let dir = temp_dir(&format!("evolve-{threads}"));
         let out = dir.join("run");
         let o = snakeswarm(&[
@@ -217,22 +221,45 @@ fn evolution_is_the_same_on_one_and_two_threads_and_never_loses_its_best() {
             .map(|l| l.split(',').map(String::from).collect::<Vec<_>>());
         let header = rows.next().unwrap();
         let wall = header.iter().position(|c| c == "wall_seconds").unwrap();
-        rows.map(|mut r| {
-            r.remove(wall);
-            r
-        })
-        .collect()
+        let rows = rows
+            .map(|mut r| {
+                r.remove(wall);
+                r
+            })
+            .collect();
+        (out, rows)
     };
-    let one = logbook("1");
+    let (dir, one) = logbook("1");
     assert_eq!(one.len(), 3);
     assert_eq!(
         one,
-        logbook("2"),
+        logbook("2").1,
         "the logbook does not depend on the thread count"
     );
     let best: Vec<f64> = one.iter().map(|r| r[1].parse().unwrap()).collect();
     assert!(
         best.windows(2).all(|w| w[1] >= w[0]),
         "elitism keeps the best: {best:?}"
+    );
+
+    // A saved genome replays to exactly the fitness the logbook recorded for it.
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    let last = run["results"]["best_per_generation"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .clone();
+    let rule = GenomeRule::from_file(&dir.join(last["genome"].as_str().unwrap())).unwrap();
+    let scenario = Arc::new(Scenario::from_file(&dir.join("scenario.toml")).unwrap());
+    let seed = last["seeds"][0].as_u64().unwrap();
+    let mut world = World::with_rule(scenario, seed, Rule::Custom(Arc::new(rule)));
+    world.run_until(40.0, |_| {});
+    let recorded = last["fitness"].as_f64().unwrap();
+    assert_eq!(world.outcome().fitness, recorded);
+    assert_eq!(
+        recorded, best[2],
+        "the logbook's best of the last generation"
     );
 }
