@@ -38,6 +38,17 @@ pub struct EvolveArgs {
     /// Start afresh in a folder that holds an earlier run, replacing it.
     #[arg(long)]
     force: bool,
+    /// Trials at once (0: one per core); results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// The evolution's settings.
+    #[command(flatten)]
+    settings: Settings,
+}
+
+/// The settings of one evolution (Table 3's defaults).
+#[derive(Args, Clone)]
+pub struct Settings {
     /// A built-in scenario's name or a scenario file.
     #[arg(long, default_value = "corridor")]
     scenario: String,
@@ -58,10 +69,7 @@ pub struct EvolveArgs {
     repeats: usize,
     /// The run's seed.
     #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Trials at once (0: one per core); results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
+    pub seed: u64,
     /// One tree per state, or a single tree.
     #[arg(long, value_enum, default_value = "per-state")]
     trees: Trees,
@@ -134,9 +142,38 @@ impl snakeswarm_gp::Fitness for TrialFitness {
 
 /// Runs `snakeswarm evolve`.
 pub fn evolve(a: EvolveArgs) -> Result<()> {
-    let (dir, mut run, file, scenario) = match &a.resume {
-        Some(dir) => resume(dir)?,
-        None => start(&a)?,
+    let dir = match (&a.resume, &a.out) {
+        (Some(dir), _) => dir.clone(),
+        (None, Some(dir)) => {
+            refuse_or_clear(dir, a.force)?;
+            dir.clone()
+        }
+        (None, None) => unreachable!("clap requires --out without --resume"),
+    };
+    let settings = a.resume.is_none().then_some(&a.settings);
+    let run = evolve_in(&dir, settings, a.threads, true)?;
+    let best = run.best().map(|b| b.evaluation.fitness);
+    println!(
+        "{} generations, {} evaluations; best fitness {}; {}",
+        run.logbook().len(),
+        run.total_evaluations(),
+        best.map_or("none".into(), |b| b.to_string()),
+        dir.join("best.xml").display()
+    );
+    Ok(())
+}
+
+/// Runs an evolution in `dir` to its end: a new one with `settings`, or, with
+/// none, the one already there, resumed. `lines` prints a line per generation.
+pub fn evolve_in(
+    dir: &Path,
+    settings: Option<&Settings>,
+    threads: usize,
+    lines: bool,
+) -> Result<Run> {
+    let (mut run, file, scenario) = match settings {
+        Some(s) => start(dir, s, threads)?,
+        None => resume(dir)?,
     };
     let primitives = evolved::primitive_set(file.random);
     let fitness = TrialFitness {
@@ -144,7 +181,7 @@ pub fn evolve(a: EvolveArgs) -> Result<()> {
         primitives,
         seconds: file.trial_seconds,
     };
-    let evaluator = ParallelEvaluator::new(fitness, a.threads)?;
+    let evaluator = ParallelEvaluator::new(fitness, threads)?;
 
     let per_generation = (file.gp.population * file.gp.repeats) as u64;
     let done = run.logbook().len() as u64 * per_generation;
@@ -155,48 +192,47 @@ pub fn evolve(a: EvolveArgs) -> Result<()> {
         |p: Progress| bar.set_position(p.generation as u64 * per_generation + p.done as u64);
     let outcome = run.run_to_end(&evaluator, &progress, &mut |row| {
         let line = format!(
-            "generation {:>3}: best {:.1}, mean {:.1}, {} evaluations",
-            row.generation, row.best, row.mean, row.evaluations
+            "{}: generation {:>3}: best {:.1}, mean {:.1}, {} evaluations",
+            dir.display(),
+            row.generation,
+            row.best,
+            row.mean,
+            row.evaluations
         );
         // Without a terminal the bar is hidden; a log still gets a line a generation.
-        if bar.is_hidden() {
-            eprintln!("{line}");
-        } else {
-            bar.println(line);
+        match (lines, bar.is_hidden()) {
+            (false, _) => {}
+            (true, true) => eprintln!("{line}"),
+            (true, false) => bar.println(line),
         }
         snakeswarm_gp::Control::Continue
     });
     bar.finish_and_clear();
-    let outcome = outcome?;
-    write_run_file(&dir, file, &run)?;
-    let best = run.best().map(|b| b.evaluation.fitness);
-    println!(
-        "{:?} after {} generations, {} evaluations; best fitness {}; {}",
-        outcome,
-        run.logbook().len(),
-        run.total_evaluations(),
-        best.map_or("none".into(), |b| b.to_string()),
-        dir.join("best.xml").display()
-    );
-    Ok(())
+    outcome?;
+    write_run_file(dir, file, &run)?;
+    Ok(run)
 }
 
-fn start(a: &EvolveArgs) -> Result<(PathBuf, Run, RunFile, Scenario)> {
-    let dir = a.out.clone().expect("clap requires --out without --resume");
+/// Refuses a non-empty `dir` unless `force`, which clears it.
+pub fn refuse_or_clear(dir: &Path, force: bool) -> Result<()> {
     if dir.exists()
-        && std::fs::read_dir(&dir)
+        && std::fs::read_dir(dir)
             .map(|mut d| d.next().is_some())
             .unwrap_or(false)
     {
-        if !a.force {
+        if !force {
             bail!(
                 "{} is not empty: continue that run with --resume {}, or replace it with --force",
                 dir.display(),
                 dir.display()
             );
         }
-        std::fs::remove_dir_all(&dir).with_context(|| format!("cannot clear {}", dir.display()))?;
+        std::fs::remove_dir_all(dir).with_context(|| format!("cannot clear {}", dir.display()))?;
     }
+    Ok(())
+}
+
+fn start(dir: &Path, a: &Settings, threads: usize) -> Result<(Run, RunFile, Scenario)> {
     let mut scenario = load_scenario(&a.scenario)?;
     let trial_seconds = a.trial_seconds.unwrap_or(scenario.trial_seconds);
     if !(trial_seconds.is_finite() && trial_seconds > 0.0) {
@@ -218,7 +254,7 @@ fn start(a: &EvolveArgs) -> Result<(PathBuf, Run, RunFile, Scenario)> {
         cache: false,
         ..Config::default()
     };
-    ensure_dir(&dir)?;
+    ensure_dir(dir)?;
     write_atomic(&dir.join(SCENARIO_FILE), scenario.to_toml().as_bytes())?;
     let file = RunFile {
         version: env!("CARGO_PKG_VERSION").to_string(),
@@ -226,7 +262,7 @@ fn start(a: &EvolveArgs) -> Result<(PathBuf, Run, RunFile, Scenario)> {
         trial_seconds,
         trees: a.trees,
         random: a.random,
-        threads_hint: a.threads,
+        threads_hint: threads,
         gp: gp.clone(),
         results: None,
     };
@@ -234,11 +270,11 @@ fn start(a: &EvolveArgs) -> Result<(PathBuf, Run, RunFile, Scenario)> {
         &dir.join(RUN_FILE),
         serde_json::to_string_pretty(&file)?.as_bytes(),
     )?;
-    let run = Run::new(gp, evolved::primitive_set(a.random), Some(&dir))?;
-    Ok((dir, run, file, scenario))
+    let run = Run::new(gp, evolved::primitive_set(a.random), Some(dir))?;
+    Ok((run, file, scenario))
 }
 
-fn resume(dir: &Path) -> Result<(PathBuf, Run, RunFile, Scenario)> {
+fn resume(dir: &Path) -> Result<(Run, RunFile, Scenario)> {
     let path = dir.join(RUN_FILE);
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("cannot read {}", path.display()))?;
@@ -246,7 +282,7 @@ fn resume(dir: &Path) -> Result<(PathBuf, Run, RunFile, Scenario)> {
         .with_context(|| format!("{}: not a run file", path.display()))?;
     let scenario = Scenario::from_file(&dir.join(SCENARIO_FILE))?;
     let run = Run::resume(dir)?;
-    Ok((dir.to_path_buf(), run, file, scenario))
+    Ok((run, file, scenario))
 }
 
 fn write_run_file(dir: &Path, mut file: RunFile, run: &Run) -> Result<()> {

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 use snakeswarm_sim::scenario::ControllerKind;
@@ -15,6 +15,49 @@ use crate::output::{load_scenario, run_trials};
 pub enum ExperimentCommand {
     /// §5's hand-coded experiment: Algorithm 1 with NHEADMODULES = 1, 2, 3, ...
     Heads(HeadsArgs),
+    /// §5's evolutionary experiment: independent evolutions, then each best
+    /// re-run on fresh seeds beside Algorithm 1.
+    Evolve(EvolveRunsArgs),
+}
+
+/// Arguments of `snakeswarm experiment evolve`.
+#[derive(Args)]
+pub struct EvolveRunsArgs {
+    /// Folder for the runs (`run-00`, `run-01`, ...); an interrupted experiment
+    /// picks up where it stopped.
+    #[arg(long)]
+    out: std::path::PathBuf,
+    /// Independent evolutions; each one's seed is derived from `--seed`.
+    #[arg(long, default_value_t = 20)]
+    runs: u64,
+    /// Fresh seeds each best genome (and Algorithm 1) is re-run on.
+    #[arg(long, default_value_t = 10)]
+    rerun_seeds: u64,
+    /// A best genome is robust when it clears on at least this share of the re-runs.
+    #[arg(long, default_value_t = 0.5)]
+    robust_share: f64,
+    /// Trials at once (0: one per core); results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Each evolution's settings.
+    #[command(flatten)]
+    settings: crate::evolve::Settings,
+}
+
+/// One evolution's result and its best genome's re-runs.
+#[derive(Serialize)]
+struct EvolvedRun {
+    run: u64,
+    seed: u64,
+    best_fitness: f64,
+    cleared_in_evolution: bool,
+    rerun_seeds_cleared: usize,
+    robust: bool,
+    rerun_median_fitness: f64,
+    rerun_median_first_cleared_s: Option<f64>,
 }
 
 /// Arguments of `snakeswarm experiment heads`.
@@ -67,7 +110,146 @@ pub fn median(mut v: Vec<f64>) -> Option<f64> {
 
 /// Runs a `snakeswarm experiment` subcommand.
 pub fn experiment(command: ExperimentCommand) -> Result<()> {
-    let ExperimentCommand::Heads(a) = command;
+    match command {
+        ExperimentCommand::Heads(a) => heads(a),
+        ExperimentCommand::Evolve(a) => evolve_runs(a),
+    }
+}
+
+fn evolve_runs(a: EvolveRunsArgs) -> Result<()> {
+    use snakeswarm_sim::robot::{GenomeRule, Rule};
+    if a.runs == 0 || a.rerun_seeds == 0 {
+        bail!("--runs and --rerun-seeds must be at least 1");
+    }
+    let mut runs = Vec::new();
+    for k in 0..a.runs {
+        let dir = a.out.join(format!("run-{k:02}"));
+        let seed = snakeswarm_sim::seed::derive(a.settings.seed, k);
+        let run = if dir.join("run.json").is_file() {
+            crate::evolve::evolve_in(&dir, None, a.threads, !a.json)?
+        } else {
+            let mut settings = a.settings.clone();
+            settings.seed = seed;
+            crate::evolve::evolve_in(&dir, Some(&settings), a.threads, !a.json)?
+        };
+        let best = run.best().context("an evolution without a best genome")?;
+        let cleared = best
+            .evaluation
+            .extras
+            .iter()
+            .any(|(name, v)| name == "robots_cleared" && *v > 0.0);
+        runs.push((k, seed, dir, best.evaluation.fitness, cleared));
+    }
+    // Re-run every best and Algorithm 1 on the same fresh seeds.
+    let scenario = Arc::new(snakeswarm_sim::Scenario::from_file(
+        &runs[0].2.join("scenario.toml"),
+    )?);
+    let fresh: Vec<u64> = (0..a.rerun_seeds).map(|s| 1_000_000 + s).collect();
+    let mut rules: Vec<Rule> = Vec::new();
+    for (_, _, dir, _, _) in &runs {
+        rules.push(Rule::Custom(Arc::new(GenomeRule::from_file(
+            &dir.join("best.xml"),
+        )?)));
+    }
+    let jobs: Vec<(Option<usize>, u64)> = (0..runs.len())
+        .map(Some)
+        .chain([None])
+        .flat_map(|r| fresh.iter().map(move |&s| (r, s)))
+        .collect();
+    let seconds = scenario.trial_seconds;
+    let outcomes = run_trials(a.threads, &jobs, |&(r, seed)| {
+        let mut w = match r {
+            Some(r) => World::with_rule(scenario.clone(), seed, rules[r].clone()),
+            None => World::with_controller(scenario.clone(), seed, ControllerKind::Hormone),
+        };
+        w.run_until(seconds, |_| {});
+        w.outcome()
+    })?;
+    let per = fresh.len();
+    let summary = |o: &[Outcome]| {
+        (
+            o.iter().filter(|o| o.robots_cleared > 0).count(),
+            median(o.iter().map(|o| o.fitness).collect()).unwrap_or(0.0),
+            median(o.iter().filter_map(|o| o.first_cleared_s).collect()),
+        )
+    };
+    let evolved: Vec<EvolvedRun> = runs
+        .iter()
+        .zip(outcomes.chunks(per))
+        .map(|((k, seed, _, fitness, cleared), o)| {
+            let (n, med, first) = summary(o);
+            EvolvedRun {
+                run: *k,
+                seed: *seed,
+                best_fitness: *fitness,
+                cleared_in_evolution: *cleared,
+                rerun_seeds_cleared: n,
+                robust: *cleared && n as f64 >= a.robust_share * per as f64,
+                rerun_median_fitness: med,
+                rerun_median_first_cleared_s: first,
+            }
+        })
+        .collect();
+    let (alg_cleared, alg_median, alg_first) = summary(&outcomes[runs.len() * per..]);
+    let runs_cleared = evolved.iter().filter(|r| r.cleared_in_evolution).count();
+    let robust = evolved.iter().filter(|r| r.robust).count();
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "runs": evolved.len(), "runs_cleared": runs_cleared, "robust": robust,
+                "rerun_seeds": per, "evolved": evolved,
+                "algorithm1": { "seeds_cleared": alg_cleared, "median_fitness": alg_median,
+                                "median_first_cleared_s": alg_first },
+            })
+        );
+        return Ok(());
+    }
+    let opt = |v: Option<f64>| v.map_or(String::from("-"), |v| format!("{v:.0}"));
+    println!(
+        "{} evolutions; best genomes re-run on {per} fresh seeds:",
+        evolved.len()
+    );
+    println!(
+        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16}",
+        "run",
+        "best fitness",
+        "cleared",
+        "re-runs clear",
+        "robust",
+        "median fitness",
+        "first clear, s"
+    );
+    for r in &evolved {
+        println!(
+            "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16}",
+            r.run,
+            r.best_fitness,
+            r.cleared_in_evolution,
+            format!("{}/{per}", r.rerun_seeds_cleared),
+            r.robust,
+            r.rerun_median_fitness,
+            opt(r.rerun_median_first_cleared_s)
+        );
+    }
+    println!(
+        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16}",
+        "Alg.1",
+        "-",
+        "-",
+        format!("{alg_cleared}/{per}"),
+        "-",
+        alg_median,
+        opt(alg_first)
+    );
+    println!(
+        "runs that cleared all obstacles in evolution: {runs_cleared}/{}; of those robust: {robust}",
+        evolved.len()
+    );
+    Ok(())
+}
+
+fn heads(a: HeadsArgs) -> Result<()> {
     let mut base = load_scenario(&a.scenario)?;
     base.controller = ControllerKind::Hormone;
     let seconds = a.seconds.unwrap_or(base.trial_seconds);

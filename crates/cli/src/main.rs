@@ -8,6 +8,7 @@ mod evolve;
 mod experiment;
 mod gp;
 mod output;
+mod plot;
 mod run;
 
 use std::process::ExitCode;
@@ -43,6 +44,8 @@ enum Command {
     /// The paper's experiments over many seeds.
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
+    /// Draw the fitness convergence of an evolution, or of many (Figure 6).
+    Plot(plot::PlotArgs),
     /// The genetic programming engine on standard problems.
     #[command(subcommand)]
     Gp(gp::GpCommand),
@@ -86,6 +89,7 @@ fn main() -> ExitCode {
         Command::Evolve(args) => evolve::evolve(args),
         Command::Experiment(command) => experiment::experiment(command),
         Command::Gp(command) => gp::gp(command),
+        Command::Plot(args) => plot::plot(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -262,4 +262,12 @@ fn evolution_is_the_same_on_one_and_two_threads_and_never_loses_its_best() {
         recorded, best[2],
         "the logbook's best of the last generation"
     );
+
+    // Figure 6 from the logbook.
+    let o = snakeswarm(&["plot", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png = std::fs::read(dir.join("convergence.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"));
+    let svg = std::fs::read_to_string(dir.join("convergence.svg")).unwrap();
+    assert!(svg.contains("<polyline"));
 }

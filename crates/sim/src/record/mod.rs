@@ -1,6 +1,7 @@
 //! What a trial shows and leaves behind for later: snapshot images now, replays
 //! later. Recorders only read the world.
 
+pub mod plot;
 pub mod snapshot;
 
 use crate::World;

@@ -431,14 +431,20 @@ impl Layout {
 // Drawing primitives. All of them quietly skip non-finite or empty geometry so that a
 // single bad robot never costs the whole snapshot.
 
-fn paint(c: [u8; 3], alpha: u8) -> Paint<'static> {
+pub(super) fn paint(c: [u8; 3], alpha: u8) -> Paint<'static> {
     let mut p = Paint::default();
     p.set_color_rgba8(c[0], c[1], c[2], alpha);
     p.anti_alias = true;
     p
 }
 
-fn fill_path(pm: &mut Pixmap, path: Option<Path>, c: [u8; 3], alpha: u8, mask: Option<&Mask>) {
+pub(super) fn fill_path(
+    pm: &mut Pixmap,
+    path: Option<Path>,
+    c: [u8; 3],
+    alpha: u8,
+    mask: Option<&Mask>,
+) {
     if let Some(path) = path {
         pm.fill_path(
             &path,
@@ -452,7 +458,13 @@ fn fill_path(pm: &mut Pixmap, path: Option<Path>, c: [u8; 3], alpha: u8, mask: O
 
 /// Pixel-aligned rectangle without anti-aliasing, so that neighbouring heat-map cells
 /// and wall bars share edges without faint seams.
-fn fill_box(pm: &mut Pixmap, ltrb: [f32; 4], c: [u8; 3], alpha: u8, mask: Option<&Mask>) {
+pub(super) fn fill_box(
+    pm: &mut Pixmap,
+    ltrb: [f32; 4],
+    c: [u8; 3],
+    alpha: u8,
+    mask: Option<&Mask>,
+) {
     let [l, t, r, b] = ltrb.map(f32::round);
     if let Some(rect) = Rect::from_ltrb(l, t, r, b) {
         let mut p = paint(c, alpha);
@@ -461,15 +473,15 @@ fn fill_box(pm: &mut Pixmap, ltrb: [f32; 4], c: [u8; 3], alpha: u8, mask: Option
     }
 }
 
-struct Pen {
-    colour: [u8; 3],
-    alpha: u8,
-    width: f32,
-    dash: Option<(f32, f32)>,
+pub(super) struct Pen {
+    pub(super) colour: [u8; 3],
+    pub(super) alpha: u8,
+    pub(super) width: f32,
+    pub(super) dash: Option<(f32, f32)>,
 }
 
 impl Pen {
-    fn new(colour: [u8; 3], width: f32) -> Self {
+    pub(super) fn new(colour: [u8; 3], width: f32) -> Self {
         Self {
             colour,
             alpha: 255,
@@ -479,7 +491,7 @@ impl Pen {
     }
 }
 
-fn stroke(pm: &mut Pixmap, path: Option<Path>, pen: &Pen, mask: Option<&Mask>) {
+pub(super) fn stroke(pm: &mut Pixmap, path: Option<Path>, pen: &Pen, mask: Option<&Mask>) {
     let Some(path) = path else { return };
     if !(pen.width.is_finite() && pen.width > 0.0) {
         return;
@@ -503,7 +515,7 @@ fn stroke(pm: &mut Pixmap, path: Option<Path>, pen: &Pen, mask: Option<&Mask>) {
     );
 }
 
-fn line_path(a: (f32, f32), b: (f32, f32)) -> Option<Path> {
+pub(super) fn line_path(a: (f32, f32), b: (f32, f32)) -> Option<Path> {
     if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
         return None;
     }
@@ -521,7 +533,7 @@ fn circle_path(cx: f32, cy: f32, r: f32) -> Option<Path> {
     }
 }
 
-fn polygon_path(pts: &[(f32, f32)]) -> Option<Path> {
+pub(super) fn polygon_path(pts: &[(f32, f32)]) -> Option<Path> {
     if pts.iter().any(|p| !(p.0.is_finite() && p.1.is_finite())) {
         return None;
     }
@@ -665,7 +677,7 @@ fn glyph(c: char) -> &'static str {
     }
 }
 
-fn text_width(text: &str, s: u32) -> f32 {
+pub(super) fn text_width(text: &str, s: u32) -> f32 {
     let n = text.chars().count() as f32;
     if n == 0.0 {
         0.0
@@ -676,7 +688,7 @@ fn text_width(text: &str, s: u32) -> f32 {
 
 /// Draws `text` with its cap box's top-left at (x, y); every font pixel becomes an
 /// s-by-s square, snapped to the pixel grid and not anti-aliased so text stays crisp.
-fn draw_text(pm: &mut Pixmap, text: &str, x: f32, y: f32, s: u32, c: [u8; 3]) {
+pub(super) fn draw_text(pm: &mut Pixmap, text: &str, x: f32, y: f32, s: u32, c: [u8; 3]) {
     if !(x.is_finite() && y.is_finite()) {
         return;
     }
@@ -706,7 +718,7 @@ fn draw_text(pm: &mut Pixmap, text: &str, x: f32, y: f32, s: u32, c: [u8; 3]) {
 // Axes.
 
 /// Smallest 1-2-5 step not below `min_step`, so tick labels never collide.
-fn nice_step(min_step: f32) -> f32 {
+pub(super) fn nice_step(min_step: f32) -> f32 {
     if !(min_step.is_finite() && min_step > 0.0) {
         return 1.0;
     }
@@ -719,7 +731,7 @@ fn nice_step(min_step: f32) -> f32 {
     10.0 * mag
 }
 
-fn fmt_tick(v: f32, step: f32) -> String {
+pub(super) fn fmt_tick(v: f32, step: f32) -> String {
     let decimals = if step >= 0.999 {
         0
     } else {
@@ -734,7 +746,7 @@ fn fmt_tick(v: f32, step: f32) -> String {
 }
 
 /// Tick values from `lo` to `hi` inclusive; bounded so a tiny step never loops forever.
-fn ticks(lo: f32, hi: f32, step: f32) -> Vec<f32> {
+pub(super) fn ticks(lo: f32, hi: f32, step: f32) -> Vec<f32> {
     let mut out = Vec::new();
     if !(lo.is_finite() && hi.is_finite() && step.is_finite() && step > 0.0) {
         return out;
