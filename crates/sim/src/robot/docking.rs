@@ -18,7 +18,9 @@
 use std::collections::{BTreeMap, VecDeque};
 
 use super::snakebot::Gait;
-use super::{Actuation, Message, Outgoing, Perception, Received, RobotId, State, wrap_angle};
+use super::{
+    Actuation, Message, Outgoing, Perception, Received, RobotId, State, ir_closeness, wrap_angle,
+};
 use crate::radio::SignalModel;
 use crate::scenario::{DockingSpec, Scenario, SnakebotSpec};
 
@@ -53,12 +55,7 @@ impl DockingParams {
             gait: s.snakebot.clone(),
             control_step: s.physics.control_step,
             signal: SignalModel::from_spec(&s.radio),
-            ir_angles: s
-                .robot
-                .ir_angles_deg
-                .iter()
-                .map(|d| d.to_radians())
-                .collect(),
+            ir_angles: s.ir_angles(),
             avoid_distance: s.swarm.avoid_distance,
             max_speed: s.robot.max_speed,
             wheel_track: s.robot.wheel_track,
@@ -712,20 +709,12 @@ impl Docking {
                 if p.time >= until {
                     w.stage = WaitStage::Facing { lead_out: false };
                 } else {
-                    // Turn away from the nearer side that an IR ray sees (left
-                    // rays have positive angles); with nothing seen, head east.
-                    let mut closeness = [0.0, 0.0];
-                    for (d, angle) in p.ir.iter().zip(&self.params.ir_angles) {
-                        if let Some(d) = d.filter(|d| *d < self.params.avoid_distance) {
-                            closeness[usize::from(*angle < 0.0)] += self.params.avoid_distance - d;
-                        }
-                    }
-                    if closeness[0] + closeness[1] > 0.0 {
-                        let turn = if closeness[0] > closeness[1] {
-                            -2.0
-                        } else {
-                            2.0
-                        };
+                    // Turn away from the nearer side that an IR ray sees; with
+                    // nothing seen, head east.
+                    let (left, right) =
+                        ir_closeness(p.ir, &self.params.ir_angles, self.params.avoid_distance);
+                    if left + right > 0.0 {
+                        let turn = if left > right { -2.0 } else { 2.0 };
                         set_wheels(a, &self.params, 0.0, turn);
                     } else {
                         let error = wrap_angle(0.0 - p.heading);
@@ -1228,17 +1217,7 @@ impl Approach {
         a: &mut Actuation,
         drive: impl FnOnce(&mut Actuation),
     ) {
-        let (mut left, mut right) = (0.0, 0.0);
-        for (d, angle) in p.ir.iter().zip(&params.ir_angles) {
-            if let Some(d) = d.filter(|d| *d < params.avoid_distance) {
-                let closeness = params.avoid_distance - d;
-                if *angle >= 0.0 {
-                    left += closeness
-                } else {
-                    right += closeness
-                }
-            }
-        }
+        let (left, right) = ir_closeness(p.ir, &params.ir_angles, params.avoid_distance);
         if left > 0.0 || right > 0.0 {
             let dir = match self.detour {
                 Some((dir, _, _)) => dir,

@@ -113,6 +113,23 @@ pub trait Brain: Send {
     }
 }
 
+/// How close what the IR rays see within `within` metres is, summed on the left
+/// (rays at positive angles) and on the right: (left, right), each 0 when clear.
+/// The avoidance layers turn away from the larger.
+pub fn ir_closeness(ir: &[Option<f64>], angles: &[f64], within: f64) -> (f64, f64) {
+    let (mut left, mut right) = (0.0, 0.0);
+    for (d, angle) in ir.iter().zip(angles) {
+        if let Some(d) = d.filter(|d| *d < within) {
+            if *angle >= 0.0 {
+                left += within - d;
+            } else {
+                right += within - d;
+            }
+        }
+    }
+    (left, right)
+}
+
 /// Wraps an angle to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     let t = std::f64::consts::TAU;

@@ -10,7 +10,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::{Actuation, Brain, Perception, State, wrap_angle};
+use super::{Actuation, Brain, Perception, State, ir_closeness, wrap_angle};
 use crate::scenario::Scenario;
 
 /// Which layer of the stack drove the last step, for tests and inspection.
@@ -49,12 +49,7 @@ impl SwarmParams {
     /// The parameters a scenario sets.
     pub fn from_scenario(s: &Scenario) -> Self {
         Self {
-            ir_angles: s
-                .robot
-                .ir_angles_deg
-                .iter()
-                .map(|d| d.to_radians())
-                .collect(),
+            ir_angles: s.ir_angles(),
             speed: s.swarm.cruise * s.robot.max_speed,
             avoid_distance: s.swarm.avoid_distance,
             avoid_hold: s.swarm.avoid_hold,
@@ -109,17 +104,7 @@ impl SwarmBrain {
     }
 
     fn avoid_wall(&mut self, p: &Perception) -> Option<Actuation> {
-        let (mut left, mut right) = (0.0, 0.0);
-        for (d, angle) in p.ir.iter().zip(&self.params.ir_angles) {
-            if let Some(d) = d.filter(|d| *d < self.params.avoid_distance) {
-                let closeness = self.params.avoid_distance - d;
-                if *angle >= 0.0 {
-                    left += closeness;
-                } else {
-                    right += closeness;
-                }
-            }
-        }
+        let (left, right) = ir_closeness(p.ir, &self.params.ir_angles, self.params.avoid_distance);
         if left > 0.0 || right > 0.0 {
             let dir = if left > right {
                 -1.0

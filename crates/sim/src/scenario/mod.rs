@@ -404,6 +404,15 @@ impl Scenario {
         toml::to_string(self).expect("a scenario always serialises")
     }
 
+    /// The IR rays' directions in radians, left positive.
+    pub fn ir_angles(&self) -> Vec<f64> {
+        self.robot
+            .ir_angles_deg
+            .iter()
+            .map(|d| d.to_radians())
+            .collect()
+    }
+
     /// How close a swarming robot's centre comes to a wall: its radius plus the
     /// distance at which it turns away.
     pub fn wall_clearance(&self) -> f64 {
