@@ -8,6 +8,7 @@ use std::sync::Arc;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use serde::{Deserialize, Serialize};
+use snakeswarm_gp::evolve::CHECKPOINT_FILE;
 use snakeswarm_gp::seed::eval_seed;
 use snakeswarm_gp::{Config, Evaluation, Genome, ParallelEvaluator, PrimitiveSet, Progress, Run};
 use snakeswarm_sim::robot::Rule;
@@ -281,7 +282,17 @@ fn resume(dir: &Path) -> Result<(Run, RunFile, Scenario)> {
     let file: RunFile = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a run file", path.display()))?;
     let scenario = Scenario::from_file(&dir.join(SCENARIO_FILE))?;
-    let run = Run::resume(dir)?;
+    // Stopped before its first generation was checkpointed: nothing is lost by
+    // starting that run again from its saved settings.
+    let run = if dir.join(CHECKPOINT_FILE).exists() {
+        Run::resume(dir)?
+    } else {
+        Run::new(
+            file.gp.clone(),
+            evolved::primitive_set(file.random),
+            Some(dir),
+        )?
+    };
     Ok((run, file, scenario))
 }
 

@@ -6,6 +6,7 @@ mod climb;
 mod evaluate;
 mod evolve;
 mod experiment;
+mod genome;
 mod gp;
 mod output;
 mod plot;
@@ -41,6 +42,8 @@ enum Command {
     Evolve(evolve::EvolveArgs),
     /// Re-run a genome's evolved rule on fresh seeds (§5's robustness check).
     Evaluate(evaluate::EvaluateArgs),
+    /// Print a genome's trees as formulas, to read what an evolved rule does.
+    Genome(genome::GenomeArgs),
     /// The paper's experiments over many seeds.
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
@@ -88,6 +91,7 @@ fn main() -> ExitCode {
         Command::Evaluate(args) => evaluate::evaluate(args),
         Command::Evolve(args) => evolve::evolve(args),
         Command::Experiment(command) => experiment::experiment(command),
+        Command::Genome(args) => genome::genome(args),
         Command::Gp(command) => gp::gp(command),
         Command::Plot(args) => plot::plot(args),
     };

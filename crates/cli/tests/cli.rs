@@ -153,94 +153,155 @@ fn a_genome_file_drives_the_hormone_and_a_bad_one_is_refused() {
     assert_eq!(summary["controller"], "hormone");
 
     let dir = temp_dir("genome");
-    let bad = dir.join("four_trees.xml");
     let text = std::fs::read_to_string(genome).unwrap();
-    let start = text.find("  <tree name=\"state4\">").unwrap();
-    let end = text.rfind("</genome>").unwrap();
-    std::fs::write(
-        &bad,
-        format!("{}{}", &text[..start], &text[end..]).replace("trees=\"5\"", "trees=\"4\""),
+    let state4 = text.find("  <tree name=\"state4\">").unwrap();
+    let four_trees = format!(
+        "{}{}",
+        &text[..state4],
+        &text[text.rfind("</genome>").unwrap()..]
     )
-    .unwrap();
-    for command in [
-        vec!["run", "--controller", bad.to_str().unwrap()],
-        vec!["evaluate", bad.to_str().unwrap()],
-    ] {
-        let o = snakeswarm(&command);
-        let stderr = String::from_utf8_lossy(&o.stderr);
-        assert!(
-            !o.status.success(),
-            "{command:?} accepted a genome without a state-4 tree"
-        );
-        assert!(
-            stderr.contains("four_trees.xml") && stderr.contains("state4"),
-            "{stderr}"
-        );
+    .replace("trees=\"5\"", "trees=\"4\"");
+    let bad_genomes = [
+        ("four_trees.xml", four_trees, "state4"),
+        (
+            "unknown_terminal.xml",
+            text.replacen("\"lowestPH\"", "\"temperature\"", 1),
+            "temperature",
+        ),
+        (
+            "wrong_arity.xml",
+            text.replacen("<const type=\"int\">100</const>", "", 1),
+            "children",
+        ),
+    ];
+    for (name, xml, reason) in bad_genomes {
+        let bad = dir.join(name);
+        std::fs::write(&bad, xml).unwrap();
+        for command in [
+            vec!["run", "--controller", bad.to_str().unwrap()],
+            vec!["evaluate", bad.to_str().unwrap()],
+            vec!["genome", bad.to_str().unwrap()],
+        ] {
+            let o = snakeswarm(&command);
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert!(!o.status.success(), "{command:?} accepted it");
+            assert!(
+                stderr.contains(name) && stderr.contains(reason) && !stderr.contains("panicked"),
+                "{command:?}: {stderr}"
+            );
+        }
     }
+
+    // `genome` prints each state's rule as a formula.
+    let o = snakeswarm(&["genome", genome]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(printed.contains("moduleImpact * 5"), "{printed}");
+}
+
+/// The logbook's rows without the wall-clock column, the only one that may differ.
+fn logbook_rows(dir: &std::path::Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(dir.join("logbook.csv")).unwrap();
+    let mut rows = text
+        .lines()
+        .map(|l| l.split(',').map(String::from).collect::<Vec<_>>());
+    let header = rows.next().unwrap();
+    let wall = header.iter().position(|c| c == "wall_seconds").unwrap();
+    rows.map(|mut r| {
+        r.remove(wall);
+        r
+    })
+    .collect()
 }
 
 #[test]
-fn evolution_is_the_same_on_one_and_two_threads_and_never_loses_its_best() {
-    let logbook = |threads: &str| -> (PathBuf, Vec<Vec<String>>) {
-        let dir = temp_dir(&format!("evolve-{threads}"));
-        let out = dir.join("run");
-        let o = snakeswarm(&[
+fn test_sized_evolution_is_the_same_on_one_thread_and_on_two_killed_and_resumed() {
+    // The test size: 16 individuals, 3 generations, 200 s trials.
+    let args = |out: &PathBuf, threads: &'static str| -> Vec<String> {
+        [
             "evolve",
             "--out",
             out.to_str().unwrap(),
             "--population",
-            "6",
+            "16",
             "--generations",
             "3",
-            "--elite",
-            "1",
             "--trial-seconds",
-            "40",
+            "200",
             "--threads",
             threads,
             "--seed",
             "5",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let again = snakeswarm(&[
-            "evolve",
-            "--out",
-            out.to_str().unwrap(),
-            "--population",
-            "6",
-        ]);
-        assert!(
-            !again.status.success(),
-            "a second evolve into a non-empty folder must refuse"
-        );
-        assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
-        assert!(out.join("best.xml").is_file() && out.join("run.json").is_file());
-        let text = std::fs::read_to_string(out.join("logbook.csv")).unwrap();
-        let mut rows = text
-            .lines()
-            .map(|l| l.split(',').map(String::from).collect::<Vec<_>>());
-        let header = rows.next().unwrap();
-        let wall = header.iter().position(|c| c == "wall_seconds").unwrap();
-        let rows = rows
-            .map(|mut r| {
-                r.remove(wall);
-                r
-            })
-            .collect();
-        (out, rows)
+        ]
+        .map(String::from)
+        .to_vec()
     };
-    let (dir, one) = logbook("1");
+    let dir = temp_dir("evolve");
+    let (whole, killed) = (dir.join("whole"), dir.join("killed"));
+    let o = Command::new(env!("CARGO_BIN_EXE_snakeswarm"))
+        .args(args(&whole, "1"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let one = logbook_rows(&whole);
     assert_eq!(one.len(), 3);
+
+    // The two-thread run is killed twice: before its first checkpoint (its
+    // resume starts over from run.json) and once a generation is checkpointed.
+    let kill_when = |command: Vec<String>, file: &str| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_snakeswarm"))
+            .args(command)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        while !killed.join(file).exists() {
+            assert!(
+                child.try_wait().unwrap().is_none(),
+                "the run ended before {file} appeared"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+    };
+    let resume: Vec<String> = [
+        "evolve",
+        "--resume",
+        killed.to_str().unwrap(),
+        "--threads",
+        "2",
+    ]
+    .map(String::from)
+    .to_vec();
+    kill_when(args(&killed, "2"), "run.json");
+    kill_when(resume.clone(), "checkpoint.json");
+    assert!(logbook_rows(&killed).len() < 3, "killed mid-run");
+    let again = snakeswarm(
+        &args(&killed, "2")
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert!(
+        !again.status.success(),
+        "a second evolve into a non-empty folder must refuse"
+    );
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+    let o = snakeswarm(&resume.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(
         one,
-        logbook("2").1,
-        "the logbook does not depend on the thread count"
+        logbook_rows(&killed),
+        "killed and resumed on two threads = uninterrupted on one"
     );
+    assert!(whole.join("best.xml").is_file() && whole.join("run.json").is_file());
     let best: Vec<f64> = one.iter().map(|r| r[1].parse().unwrap()).collect();
     assert!(
         best.windows(2).all(|w| w[1] >= w[0]),
         "elitism keeps the best: {best:?}"
     );
+    let dir = whole;
 
     // A saved genome replays to exactly the fitness the logbook recorded for it.
     let run: serde_json::Value =
@@ -255,7 +316,7 @@ fn evolution_is_the_same_on_one_and_two_threads_and_never_loses_its_best() {
     let scenario = Arc::new(Scenario::from_file(&dir.join("scenario.toml")).unwrap());
     let seed = last["seeds"][0].as_u64().unwrap();
     let mut world = World::with_rule(scenario, seed, Rule::Custom(Arc::new(rule)));
-    world.run_until(40.0, |_| {});
+    world.run_until(200.0, |_| {});
     let recorded = last["fitness"].as_f64().unwrap();
     assert_eq!(world.outcome().fitness, recorded);
     assert_eq!(
@@ -270,4 +331,54 @@ fn evolution_is_the_same_on_one_and_two_threads_and_never_loses_its_best() {
     assert!(png.starts_with(b"\x89PNG"));
     let svg = std::fs::read_to_string(dir.join("convergence.svg")).unwrap();
     assert!(svg.contains("<polyline"));
+}
+
+#[test]
+fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
+    let dir = temp_dir("experiment");
+    let experiment = |threads: &str, runs: &str| {
+        let o = snakeswarm(&[
+            "experiment",
+            "evolve",
+            "--out",
+            dir.to_str().unwrap(),
+            "--runs",
+            runs,
+            "--population",
+            "4",
+            "--generations",
+            "2",
+            "--elite",
+            "1",
+            "--trial-seconds",
+            "20",
+            "--rerun-seeds",
+            "2",
+            "--threads",
+            threads,
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    // One run first, as if the experiment had been stopped after it; the second
+    // call finishes the other run and must report what one call would have.
+    experiment("1", "1");
+    let report = experiment("2", "2");
+    assert_eq!(report["runs"], 2);
+    let evolved = report["evolved"].as_array().unwrap();
+    assert_ne!(
+        evolved[0]["seed"], evolved[1]["seed"],
+        "the runs are independent"
+    );
+    for r in evolved {
+        let fitness = r["best_fitness"].as_f64().unwrap();
+        assert!(fitness > 0.0, "explored nothing: {r}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(
+        report,
+        experiment("1", "2"),
+        "same report, from scratch, on one thread"
+    );
 }

@@ -24,6 +24,7 @@
 //! * **Evaluators** ([`evaluator`]): [`SerialEvaluator`] and
 //!   [`ParallelEvaluator`]; each evaluation's seed comes from
 //!   [`seed::eval_seed`], so results do not depend on the thread count.
+//! * **Reading** ([`show`]): a tree as a simplified infix formula.
 //! * **Records** ([`record`]): CSV logbook, per-generation best XML, hall of
 //!   fame.
 //! * **Benchmarks** ([`problems`]): quartic regression, Santa Fe ant,
@@ -57,6 +58,7 @@ pub mod primitives;
 pub mod problems;
 pub mod record;
 pub mod seed;
+pub mod show;
 pub mod tree;
 pub mod xml;
 
@@ -66,5 +68,6 @@ pub use evolve::{Config, Control, Outcome, Progress, Run, RunError, StopReason};
 pub use operators::{MutationWeights, OperatorConfig};
 pub use primitives::{Erc, ErcKind, Function, PrimitiveError, PrimitiveSet};
 pub use record::{CheckpointError, HallEntry, HallOfFame, LogRow};
+pub use show::infix;
 pub use tree::{Genome, Limits, Node, Tree, TreeError};
 pub use xml::{XmlError, XmlErrorKind, read_genome, write_genome};

@@ -282,8 +282,8 @@ impl HallOfFame {
 /// Why a checkpoint or record could not be written or read.
 #[derive(Debug, Error)]
 pub enum CheckpointError {
-    /// A file operation failed.
-    #[error("{path}: {source}")]
+    /// A file operation failed; the cause is its `source`.
+    #[error("{}", path.display())]
     Io {
         /// The file.
         path: PathBuf,

@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use snakeswarm_gp::{Erc, Genome, Limits, PrimitiveSet, Program, XmlError};
+use snakeswarm_gp::{Erc, Genome, Limits, PrimitiveSet, Program, Tree, XmlError};
 
 use super::State;
 use super::increment::{HormonePerception, Increment};
@@ -71,6 +71,8 @@ pub fn primitive_set(random: bool) -> PrimitiveSet {
 pub struct GenomeRule {
     /// One program per state, or one for all.
     programs: Vec<Program>,
+    /// The trees the programs were compiled from, to print them.
+    trees: Vec<Tree>,
 }
 
 impl GenomeRule {
@@ -93,7 +95,25 @@ impl GenomeRule {
                 file: origin.to_owned(),
                 message: e.to_string(),
             })?;
-        Ok(Self { programs })
+        Ok(Self {
+            programs,
+            trees: genome.trees.clone(),
+        })
+    }
+
+    /// Each tree's name (`state0`..`state4`, or `increment`) and its formula,
+    /// simplified for reading ([`snakeswarm_gp::show`]).
+    pub fn formulas(&self) -> Vec<(&'static str, String)> {
+        let set = primitive_set(true);
+        let names: &[&'static str] = match self.trees.len() {
+            1 => &[SINGLE_TREE],
+            _ => &STATE_TREES,
+        };
+        names
+            .iter()
+            .zip(&self.trees)
+            .map(|(name, tree)| (*name, snakeswarm_gp::infix(tree, &set)))
+            .collect()
     }
 
     /// Reads and compiles a genome written by the evolution (XML); `origin` names

@@ -37,9 +37,29 @@ pub enum State {
 }
 
 impl State {
+    /// The five states in the paper's order, 0 to 4.
+    pub const ALL: [State; 5] = [
+        State::Swarming,
+        State::Snakebot,
+        State::ReadyToJoin,
+        State::Initiating,
+        State::Docked,
+    ];
+
     /// The state's number as the paper writes it.
     pub fn number(self) -> u8 {
         self as u8
+    }
+
+    /// A few words on what a robot in this state does, for printouts.
+    pub fn describe(self) -> &'static str {
+        match self {
+            State::Swarming => "swarming",
+            State::Snakebot => "in a moving Snakebot",
+            State::ReadyToJoin => "swarming, ready to join",
+            State::Initiating => "head of a forming Snakebot",
+            State::Docked => "docked, waiting for more",
+        }
     }
 }
 
