@@ -7,8 +7,10 @@ use anyhow::{Result, bail};
 use clap::Args;
 use serde::Serialize;
 use snakeswarm_sim::robot::{GenomeRule, Rule};
+use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::{Outcome, World};
 
+use crate::experiment::median;
 use crate::output::{load_scenario, run_trials};
 
 /// Arguments of `snakeswarm evaluate`.
@@ -31,19 +33,66 @@ pub struct EvaluateArgs {
     /// Trials at once (0: one per core); results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Also run Algorithm 1 on the same seeds, for comparison.
+    #[arg(long)]
+    algorithm1: bool,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
+}
+
+/// How one controller did over the seeds.
+#[derive(Serialize)]
+struct Figures {
+    seeds_cleared: usize,
+    median_fitness: f64,
+    fitnesses: Vec<f64>,
+    median_first_cleared_s: Option<f64>,
+}
+
+impl Figures {
+    fn of(outcomes: &[Outcome]) -> Self {
+        let fitnesses: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
+        Figures {
+            seeds_cleared: outcomes.iter().filter(|o| o.robots_cleared > 0).count(),
+            median_fitness: median(fitnesses.clone()).unwrap_or(0.0),
+            median_first_cleared_s: median(
+                outcomes.iter().filter_map(|o| o.first_cleared_s).collect(),
+            ),
+            fitnesses,
+        }
+    }
+
+    fn print(&self, who: &str, seeds: u64) {
+        let min = self.fitnesses.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = self
+            .fitnesses
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        println!("  {who}");
+        println!(
+            "    seeds with a robot clearing all obstacles  {}/{seeds}",
+            self.seeds_cleared
+        );
+        println!(
+            "    fitness (Eq. 2)  median {}, min {min}, max {max}",
+            self.median_fitness
+        );
+        if let Some(t) = self.median_first_cleared_s {
+            println!("    first robot clear  median {t:.0} s over the seeds that cleared");
+        }
+    }
 }
 
 #[derive(Serialize)]
 struct Report {
     genome: String,
     seeds: u64,
-    seeds_cleared: usize,
-    median_fitness: f64,
-    fitnesses: Vec<f64>,
-    median_first_cleared_s: Option<f64>,
+    #[serde(flatten)]
+    evolved: Figures,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    algorithm1: Option<Figures>,
 }
 
 /// Runs `snakeswarm evaluate`.
@@ -55,21 +104,26 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         bail!("--seeds and --seconds must be positive");
     }
     let seeds: Vec<u64> = (0..a.seeds).map(|k| a.first_seed + k).collect();
-    let outcomes: Vec<Outcome> = run_trials(a.threads, &seeds, |&seed| {
-        let mut w = World::with_rule(scenario.clone(), seed, rule.clone());
+    let jobs: Vec<(bool, u64)> = [true]
+        .into_iter()
+        .chain(a.algorithm1.then_some(false))
+        .flat_map(|evolved| seeds.iter().map(move |&s| (evolved, s)))
+        .collect();
+    let outcomes: Vec<Outcome> = run_trials(a.threads, &jobs, |&(evolved, seed)| {
+        let mut w = if evolved {
+            World::with_rule(scenario.clone(), seed, rule.clone())
+        } else {
+            World::with_controller(scenario.clone(), seed, ControllerKind::Hormone)
+        };
         w.run_until(seconds, |_| {});
         w.outcome()
     })?;
-    let fitnesses: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
+    let (evolved, baseline) = outcomes.split_at(seeds.len());
     let report = Report {
         genome: a.genome.display().to_string(),
         seeds: a.seeds,
-        seeds_cleared: outcomes.iter().filter(|o| o.robots_cleared > 0).count(),
-        median_fitness: crate::experiment::median(fitnesses.clone()).unwrap_or(0.0),
-        median_first_cleared_s: crate::experiment::median(
-            outcomes.iter().filter_map(|o| o.first_cleared_s).collect(),
-        ),
-        fitnesses,
+        evolved: Figures::of(evolved),
+        algorithm1: a.algorithm1.then(|| Figures::of(baseline)),
     };
     if a.json {
         println!("{}", serde_json::to_string(&report)?);
@@ -79,20 +133,9 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         "{} on {} fresh seeds from {} ({} s each):",
         report.genome, a.seeds, a.first_seed, seconds
     );
-    println!(
-        "  seeds with a robot clearing all obstacles  {}/{}",
-        report.seeds_cleared, report.seeds
-    );
-    let mut sorted = report.fitnesses.clone();
-    sorted.sort_by(f64::total_cmp);
-    println!(
-        "  fitness (Eq. 2)  median {}, min {}, max {}",
-        report.median_fitness,
-        sorted[0],
-        sorted[sorted.len() - 1]
-    );
-    if let Some(t) = report.median_first_cleared_s {
-        println!("  first robot clear  median {t:.0} s over the seeds that cleared");
+    report.evolved.print("the genome's rule", a.seeds);
+    if let Some(b) = &report.algorithm1 {
+        b.print("Algorithm 1 on the same seeds", a.seeds);
     }
     Ok(())
 }

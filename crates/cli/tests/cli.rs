@@ -152,6 +152,29 @@ fn a_genome_file_drives_the_hormone_and_a_bad_one_is_refused() {
     let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(summary["controller"], "hormone");
 
+    // §5's re-runs: the genome and Algorithm 1 on the same fresh seeds.
+    let o = snakeswarm(&[
+        "evaluate",
+        genome,
+        "--seeds",
+        "3",
+        "--seconds",
+        "20",
+        "--algorithm1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for figures in [&report, &report["algorithm1"]] {
+        let fitnesses = figures["fitnesses"].as_array().unwrap();
+        assert_eq!(fitnesses.len(), 3, "{report}");
+        assert!(
+            fitnesses.iter().all(|f| f.as_f64().unwrap() > 0.0),
+            "{report}"
+        );
+        assert!(figures["seeds_cleared"].as_u64().unwrap() <= 3);
+    }
+
     let dir = temp_dir("genome");
     let text = std::fs::read_to_string(genome).unwrap();
     let state4 = text.find("  <tree name=\"state4\">").unwrap();
