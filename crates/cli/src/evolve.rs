@@ -9,7 +9,6 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use serde::{Deserialize, Serialize};
 use snakeswarm_gp::evolve::CHECKPOINT_FILE;
-use snakeswarm_gp::seed::eval_seed;
 use snakeswarm_gp::{Config, Evaluation, Genome, ParallelEvaluator, PrimitiveSet, Progress, Run};
 use snakeswarm_sim::robot::Rule;
 use snakeswarm_sim::robot::evolved::{self, GenomeRule, SINGLE_TREE, STATE_TREES};
@@ -77,6 +76,12 @@ pub struct Settings {
     /// Give the rules a random input in [0, 1] (the paper's Discussion).
     #[arg(long)]
     random: bool,
+    /// Evaluate every individual afresh each generation, elites and copies
+    /// too, on new seeds: a lucky trial cannot carry a genome, but the best
+    /// fitness of a generation may fall. Without it, as in the paper, a genome
+    /// keeps the fitness of its first trial.
+    #[arg(long)]
+    reevaluate: bool,
 }
 
 /// What `run.json` holds: the settings a resumed run needs, and the results.
@@ -251,8 +256,7 @@ fn start(dir: &Path, a: &Settings, threads: usize) -> Result<(Run, RunFile, Scen
         generations: a.generations,
         repeats: a.repeats,
         seed: a.seed,
-        // Trials differ by seed, so identical genomes are evaluated again.
-        cache: false,
+        cache: !a.reevaluate,
         ..Config::default()
     };
     ensure_dir(dir)?;
@@ -311,9 +315,7 @@ fn write_run_file(dir: &Path, mut file: RunFile, run: &Run) -> Result<()> {
                 generation: b.generation,
                 genome: format!("best/gen-{:05}.xml", b.generation),
                 fitness: b.evaluation.fitness,
-                seeds: (0..file.gp.repeats as u64)
-                    .map(|r| eval_seed(file.gp.seed, b.generation as u64, b.index as u64, r))
-                    .collect(),
+                seeds: b.evaluation.seeds.clone(),
             })
             .collect(),
     });

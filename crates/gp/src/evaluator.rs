@@ -17,6 +17,11 @@ pub struct Evaluation {
     pub fitness: f64,
     /// Named figures, in a fixed order chosen by the fitness function.
     pub extras: Vec<(String, f64)>,
+    /// The seeds of the trials this evaluation was made from, one per repeat.
+    /// A [`crate::Run`] fills them in, so that a genome whose evaluation is
+    /// carried over from an earlier generation can still be replayed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seeds: Vec<u64>,
 }
 
 impl Evaluation {
@@ -24,7 +29,7 @@ impl Evaluation {
     pub fn new(fitness: f64) -> Self {
         Self {
             fitness,
-            extras: Vec::new(),
+            ..Self::default()
         }
     }
 
@@ -76,6 +81,7 @@ impl Evaluation {
                 .into_iter()
                 .map(|(n, s, c)| (n, s / c as f64))
                 .collect(),
+            seeds: evals.iter().flat_map(|e| e.seeds.iter().copied()).collect(),
         }
         .sanitized()
     }

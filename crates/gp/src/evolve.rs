@@ -605,6 +605,7 @@ impl Run {
             }
         }
         let total = jobs.len();
+        let seeds: Vec<u64> = jobs.iter().map(|j| j.seed).collect();
         progress(Progress {
             generation,
             done: 0,
@@ -632,7 +633,11 @@ impl Run {
                 Source::Known(e) => e,
                 Source::SameAs(j) => evals[j].clone(),
                 // Sanitised again in case a custom evaluator did not.
-                Source::Jobs(k) => Evaluation::mean(&results[k..k + cfg.repeats]).sanitized(),
+                Source::Jobs(k) => {
+                    let mut e = Evaluation::mean(&results[k..k + cfg.repeats]).sanitized();
+                    e.seeds = seeds[k..k + cfg.repeats].to_vec();
+                    e
+                }
             };
             evals.push(e);
         }

@@ -396,6 +396,53 @@ fn cache_skips_elites_and_copies_but_not_results() {
 }
 
 #[test]
+fn every_evaluation_names_the_seeds_that_reproduce_it_even_when_carried_over() {
+    // Seed-dependent fitness: a carried-over evaluation replays only under its own seeds.
+    let fitness = |g: &Genome, seed: u64| Evaluation::new((g.size() as u64 + seed % 97) as f64);
+    let e = SerialEvaluator::new(fitness);
+    for (cache, repeats) in [(true, 1), (true, 2), (false, 2)] {
+        let mut run = Run::new(
+            Config {
+                population: 12,
+                elites: 2,
+                generations: 4,
+                repeats,
+                cache,
+                ..Config::default()
+            },
+            quartic_set(),
+            None,
+        )
+        .unwrap();
+        let mut carried = 0;
+        while !run.is_finished() {
+            run.step_generation(&e, &|_| {}).unwrap();
+            let g = run.logbook().len() as u64 - 1;
+            for (i, (genome, ev)) in run.population().iter().zip(run.evaluations()).enumerate() {
+                assert_eq!(ev.seeds.len(), repeats);
+                let replay: f64 = ev
+                    .seeds
+                    .iter()
+                    .map(|&s| fitness(genome, s).fitness)
+                    .sum::<f64>()
+                    / repeats as f64;
+                assert_eq!(
+                    replay, ev.fitness,
+                    "cache {cache}, generation {g}, individual {i}"
+                );
+                let fresh = snakeswarm_gp::seed::eval_seed(0, g, i as u64, 0);
+                carried += usize::from(ev.seeds[0] != fresh);
+            }
+        }
+        assert_eq!(
+            carried > 0,
+            cache,
+            "only the cache carries evaluations over"
+        );
+    }
+}
+
+#[test]
 fn progress_reports_every_evaluation() {
     let calls = std::sync::Mutex::new(Vec::new());
     let mut run = Run::new(
