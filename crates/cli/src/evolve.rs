@@ -85,7 +85,7 @@ pub struct Settings {
 }
 
 /// What `run.json` holds: the settings a resumed run needs, and the results.
-#[derive(Serialize, Deserialize)]
+#[derive(Clone, Serialize, Deserialize)]
 struct RunFile {
     version: String,
     scenario: String,
@@ -97,7 +97,7 @@ struct RunFile {
     results: Option<Results>,
 }
 
-#[derive(Serialize, Deserialize)]
+#[derive(Clone, Serialize, Deserialize)]
 struct Results {
     generations_done: usize,
     evaluations: u64,
@@ -110,7 +110,7 @@ struct Results {
     best_per_generation: Vec<GenerationBest>,
 }
 
-#[derive(Serialize, Deserialize)]
+#[derive(Clone, Serialize, Deserialize)]
 struct GenerationBest {
     generation: usize,
     genome: String,
@@ -196,7 +196,11 @@ pub fn evolve_in(
     bar.reset_eta();
     let progress =
         |p: Progress| bar.set_position(p.generation as u64 * per_generation + p.done as u64);
-    let outcome = run.run_to_end(&evaluator, &progress, &mut |row| {
+    // run.json is rewritten after every generation, so a stopped run still
+    // tells how far it got.
+    while !run.is_finished() {
+        let row = run.step_generation(&evaluator, &progress)?;
+        write_run_file(dir, &file, &run)?;
         let line = format!(
             "{}: generation {:>3}: best {:.1}, mean {:.1}, {} evaluations",
             dir.display(),
@@ -211,11 +215,9 @@ pub fn evolve_in(
             (true, true) => eprintln!("{line}"),
             (true, false) => bar.println(line),
         }
-        snakeswarm_gp::Control::Continue
-    });
+    }
     bar.finish_and_clear();
-    outcome?;
-    write_run_file(dir, file, &run)?;
+    write_run_file(dir, &file, &run)?;
     Ok(run)
 }
 
@@ -300,7 +302,8 @@ fn resume(dir: &Path) -> Result<(Run, RunFile, Scenario)> {
     Ok((run, file, scenario))
 }
 
-fn write_run_file(dir: &Path, mut file: RunFile, run: &Run) -> Result<()> {
+fn write_run_file(dir: &Path, file: &RunFile, run: &Run) -> Result<()> {
+    let mut file = file.clone();
     file.results = Some(Results {
         generations_done: run.logbook().len(),
         evaluations: run.total_evaluations(),
