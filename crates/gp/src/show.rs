@@ -15,7 +15,11 @@ use crate::tree::{Node, Tree, subtree_end};
 /// A subtree on its way to text: a known value, or a formula and how tightly it binds.
 enum Expr {
     Num(f64),
-    Text { text: String, binding: u8 },
+    Text {
+        text: String,
+        binding: u8,
+        quotient: bool,
+    },
 }
 
 /// Binding strengths: sums bind loosest, then products, then atoms.
@@ -49,6 +53,11 @@ impl Expr {
         }
     }
 
+    /// A product or quotient with a division at its top level.
+    fn is_quotient(&self) -> bool {
+        matches!(self, Expr::Text { quotient: true, .. })
+    }
+
     fn is(&self, value: f64) -> bool {
         matches!(self, Expr::Num(v) if *v == value)
     }
@@ -79,10 +88,12 @@ fn expr(nodes: &[Node], at: usize, set: &PrimitiveSet) -> Expr {
         Node::Var(i) => Expr::Text {
             text: set.variables()[i as usize].clone(),
             binding: ATOM,
+            quotient: false,
         },
         Node::Random => Expr::Text {
             text: "random".into(),
             binding: ATOM,
+            quotient: false,
         },
         Node::Const { value, .. } => Expr::Num(value),
         Node::Func { id, arity } => {
@@ -107,6 +118,7 @@ fn call(name: &str, args: &[Expr]) -> Expr {
     Expr::Text {
         text: format!("{name}({})", args.join(", ")),
         binding: ATOM,
+        quotient: false,
     }
 }
 
@@ -140,8 +152,10 @@ fn arithmetic(op: &str, a: Expr, b: Expr) -> Expr {
         "mul" => ("*", PRODUCT),
         _ => ("/", PRODUCT),
     };
-    // The right operand of `-` and `/` needs brackets at equal binding too.
-    let right = if matches!(op, "sub" | "div") {
+    // The right operand of `-` and `/` needs brackets at equal binding too, and
+    // so does a product with a division in it right of `*`: protected division
+    // makes `a * (b / c)` and `a * b / c` differ where `c` is near 0.
+    let right = if matches!(op, "sub" | "div") || (op == "mul" && b.is_quotient()) {
         binding + 1
     } else {
         binding
@@ -149,6 +163,7 @@ fn arithmetic(op: &str, a: Expr, b: Expr) -> Expr {
     Expr::Text {
         text: format!("{} {symbol} {}", a.operand(binding), b.operand(right)),
         binding,
+        quotient: op == "div" || (op == "mul" && (a.is_quotient() || b.is_quotient())),
     }
 }
 
@@ -188,6 +203,13 @@ mod tests {
         assert_eq!(show(vec![f("sub"), x, f("sub"), y, x]), "x - (y - x)");
         assert_eq!(show(vec![f("add"), f("sub"), x, y, x]), "x - y + x");
         assert_eq!(show(vec![f("div"), x, f("mul"), y, x]), "x / (y * x)");
+        assert_eq!(show(vec![f("mul"), x, f("div"), y, x]), "x * (y / x)");
+        assert_eq!(show(vec![f("mul"), f("div"), y, x, x]), "y / x * x");
+        assert_eq!(
+            show(vec![f("mul"), x, f("mul"), f("div"), y, x, x]),
+            "x * (y / x * x)"
+        );
+        assert_eq!(show(vec![f("mul"), x, f("mul"), y, x]), "x * y * x");
         assert_eq!(show(vec![f("mul"), x, c(-2.0)]), "x * (-2)");
         assert_eq!(show(vec![f("add"), Node::Random, c(0.25)]), "random + 0.25");
     }
