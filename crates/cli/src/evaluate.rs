@@ -10,7 +10,7 @@ use snakeswarm_sim::robot::{GenomeRule, Rule};
 use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::{Outcome, World};
 
-use crate::experiment::median;
+use crate::experiment::Figures;
 use crate::output::{load_scenario, run_trials};
 
 /// Arguments of `snakeswarm evaluate`.
@@ -39,50 +39,6 @@ pub struct EvaluateArgs {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
-}
-
-/// How one controller did over the seeds.
-#[derive(Serialize)]
-struct Figures {
-    seeds_cleared: usize,
-    median_fitness: f64,
-    fitnesses: Vec<f64>,
-    median_first_cleared_s: Option<f64>,
-}
-
-impl Figures {
-    fn of(outcomes: &[Outcome]) -> Self {
-        let fitnesses: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
-        Figures {
-            seeds_cleared: outcomes.iter().filter(|o| o.robots_cleared > 0).count(),
-            median_fitness: median(fitnesses.clone()).unwrap_or(0.0),
-            median_first_cleared_s: median(
-                outcomes.iter().filter_map(|o| o.first_cleared_s).collect(),
-            ),
-            fitnesses,
-        }
-    }
-
-    fn print(&self, who: &str, seeds: u64) {
-        let min = self.fitnesses.iter().copied().fold(f64::INFINITY, f64::min);
-        let max = self
-            .fitnesses
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max);
-        println!("  {who}");
-        println!(
-            "    seeds with a robot clearing all obstacles  {}/{seeds}",
-            self.seeds_cleared
-        );
-        println!(
-            "    fitness (Eq. 2)  median {}, min {min}, max {max}",
-            self.median_fitness
-        );
-        if let Some(t) = self.median_first_cleared_s {
-            println!("    first robot clear  median {t:.0} s over the seeds that cleared");
-        }
-    }
 }
 
 #[derive(Serialize)]
@@ -133,9 +89,9 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         "{} on {} fresh seeds from {} ({} s each):",
         report.genome, a.seeds, a.first_seed, seconds
     );
-    report.evolved.print("the genome's rule", a.seeds);
+    report.evolved.print("the genome's rule");
     if let Some(b) = &report.algorithm1 {
-        b.print("Algorithm 1 on the same seeds", a.seeds);
+        b.print("Algorithm 1 on the same seeds");
     }
     Ok(())
 }

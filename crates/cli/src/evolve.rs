@@ -217,6 +217,7 @@ pub fn evolve_in(
         }
     }
     bar.finish_and_clear();
+    // A run killed after its last checkpoint but before run.json finishes here.
     write_run_file(dir, &file, &run)?;
     Ok(run)
 }

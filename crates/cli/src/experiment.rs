@@ -108,6 +108,57 @@ pub fn median(mut v: Vec<f64>) -> Option<f64> {
     }
 }
 
+/// How one controller did over a set of seeds: §5's re-run figures.
+#[derive(Serialize)]
+pub struct Figures {
+    /// Seeds on which at least one robot cleared all obstacles.
+    pub seeds_cleared: usize,
+    /// Median fitness (Equation 2).
+    pub median_fitness: f64,
+    /// Every seed's fitness, in seed order.
+    pub fitnesses: Vec<f64>,
+    /// Median time of the first robot clearing, over the seeds that cleared.
+    pub median_first_cleared_s: Option<f64>,
+}
+
+impl Figures {
+    /// The figures of these trials.
+    pub fn of(outcomes: &[Outcome]) -> Self {
+        let fitnesses: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
+        Figures {
+            seeds_cleared: outcomes.iter().filter(|o| o.robots_cleared > 0).count(),
+            median_fitness: median(fitnesses.clone()).unwrap_or(0.0),
+            median_first_cleared_s: median(
+                outcomes.iter().filter_map(|o| o.first_cleared_s).collect(),
+            ),
+            fitnesses,
+        }
+    }
+
+    /// Prints the figures under the heading `who`.
+    pub fn print(&self, who: &str) {
+        let min = self.fitnesses.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = self
+            .fitnesses
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        println!("  {who}");
+        println!(
+            "    seeds with a robot clearing all obstacles  {}/{}",
+            self.seeds_cleared,
+            self.fitnesses.len()
+        );
+        println!(
+            "    fitness (Eq. 2)  median {}, min {min}, max {max}",
+            self.median_fitness
+        );
+        if let Some(t) = self.median_first_cleared_s {
+            println!("    first robot clear  median {t:.0} s over the seeds that cleared");
+        }
+    }
+}
+
 /// Runs a `snakeswarm experiment` subcommand.
 pub fn experiment(command: ExperimentCommand) -> Result<()> {
     match command {
@@ -166,31 +217,24 @@ fn evolve_runs(a: EvolveRunsArgs) -> Result<()> {
         w.outcome()
     })?;
     let per = fresh.len();
-    let summary = |o: &[Outcome]| {
-        (
-            o.iter().filter(|o| o.robots_cleared > 0).count(),
-            median(o.iter().map(|o| o.fitness).collect()).unwrap_or(0.0),
-            median(o.iter().filter_map(|o| o.first_cleared_s).collect()),
-        )
-    };
     let evolved: Vec<EvolvedRun> = runs
         .iter()
         .zip(outcomes.chunks(per))
         .map(|((k, seed, _, fitness, cleared), o)| {
-            let (n, med, first) = summary(o);
+            let f = Figures::of(o);
             EvolvedRun {
                 run: *k,
                 seed: *seed,
                 best_fitness: *fitness,
                 cleared_in_evolution: *cleared,
-                rerun_seeds_cleared: n,
-                robust: *cleared && n as f64 >= a.robust_share * per as f64,
-                rerun_median_fitness: med,
-                rerun_median_first_cleared_s: first,
+                rerun_seeds_cleared: f.seeds_cleared,
+                robust: *cleared && f.seeds_cleared as f64 >= a.robust_share * per as f64,
+                rerun_median_fitness: f.median_fitness,
+                rerun_median_first_cleared_s: f.median_first_cleared_s,
             }
         })
         .collect();
-    let (alg_cleared, alg_median, alg_first) = summary(&outcomes[runs.len() * per..]);
+    let alg = Figures::of(&outcomes[runs.len() * per..]);
     let runs_cleared = evolved.iter().filter(|r| r.cleared_in_evolution).count();
     let robust = evolved.iter().filter(|r| r.robust).count();
     if a.json {
@@ -199,8 +243,9 @@ fn evolve_runs(a: EvolveRunsArgs) -> Result<()> {
             serde_json::json!({
                 "runs": evolved.len(), "runs_cleared": runs_cleared, "robust": robust,
                 "rerun_seeds": per, "evolved": evolved,
-                "algorithm1": { "seeds_cleared": alg_cleared, "median_fitness": alg_median,
-                                "median_first_cleared_s": alg_first },
+                "algorithm1": { "seeds_cleared": alg.seeds_cleared,
+                                "median_fitness": alg.median_fitness,
+                                "median_first_cleared_s": alg.median_first_cleared_s },
             })
         );
         return Ok(());
@@ -237,10 +282,10 @@ fn evolve_runs(a: EvolveRunsArgs) -> Result<()> {
         "Alg.1",
         "-",
         "-",
-        format!("{alg_cleared}/{per}"),
+        format!("{}/{per}", alg.seeds_cleared),
         "-",
-        alg_median,
-        opt(alg_first)
+        alg.median_fitness,
+        opt(alg.median_first_cleared_s)
     );
     println!(
         "runs that cleared all obstacles in evolution: {runs_cleared}/{}; of those robust: {robust}",

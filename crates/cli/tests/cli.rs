@@ -166,13 +166,21 @@ fn a_genome_file_drives_the_hormone_and_a_bad_one_is_refused() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     for figures in [&report, &report["algorithm1"]] {
-        let fitnesses = figures["fitnesses"].as_array().unwrap();
+        let mut fitnesses: Vec<f64> = figures["fitnesses"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f.as_f64().unwrap())
+            .collect();
         assert_eq!(fitnesses.len(), 3, "{report}");
         assert!(
-            fitnesses.iter().all(|f| f.as_f64().unwrap() > 0.0),
-            "{report}"
+            fitnesses.iter().all(|&f| f > 0.0),
+            "explored nothing: {report}"
         );
-        assert!(figures["seeds_cleared"].as_u64().unwrap() <= 3);
+        fitnesses.sort_by(f64::total_cmp);
+        assert_eq!(figures["median_fitness"], fitnesses[1], "{report}");
+        // The high walls stand 6.5 m east of the start: no robot gets there in 20 s.
+        assert_eq!(figures["seeds_cleared"], 0, "{report}");
     }
 
     let dir = temp_dir("genome");

@@ -70,7 +70,8 @@ fn number(v: f64) -> String {
     } else {
         let s = format!("{v:.4}");
         let s = s.trim_end_matches('0');
-        if s.ends_with('.') || s == "-0." || s == "0." {
+        // Too small for four decimals ("0.", "-0."): scientific notation.
+        if s.ends_with('.') {
             format!("{v:.3e}")
         } else {
             s.to_owned()
