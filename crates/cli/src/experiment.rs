@@ -69,9 +69,13 @@ pub struct HeadsArgs {
     /// NHEADMODULES values to compare.
     #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
     heads: Vec<usize>,
-    /// Seeds per value, 1..=N.
+    /// Seeds per value.
     #[arg(long, default_value_t = 10)]
     seeds: u64,
+    /// The first seed: the trials run seeds N..N+seeds-1, so a range nobody tuned
+    /// on can be checked.
+    #[arg(long, default_value_t = 1)]
+    first_seed: u64,
     /// Simulated seconds per trial (default: the scenario's trial length).
     #[arg(long)]
     seconds: Option<f64>,
@@ -94,7 +98,11 @@ struct Row {
     median_between_walls_visited: f64,
     median_fitness: f64,
     median_first_snakebot_s: Option<f64>,
+    median_reconfiguration_s: Option<f64>,
     median_max_snakebot_size: f64,
+    robots_cleared_in_chain: usize,
+    max_dock_yaw_deg: f64,
+    seeds_toppled: usize,
 }
 
 /// The median of `v`, `None` when it is empty.
@@ -119,6 +127,9 @@ pub struct Figures {
     pub fitnesses: Vec<f64>,
     /// Median time of the first robot clearing, over the seeds that cleared.
     pub median_first_cleared_s: Option<f64>,
+    /// Robots, summed over the seeds, that cleared the high walls while docked:
+    /// the walls should let only single robots through.
+    pub robots_cleared_in_chain: usize,
 }
 
 impl Figures {
@@ -131,6 +142,7 @@ impl Figures {
             median_first_cleared_s: median(
                 outcomes.iter().filter_map(|o| o.first_cleared_s).collect(),
             ),
+            robots_cleared_in_chain: outcomes.iter().map(|o| o.robots_cleared_in_chain).sum(),
             fitnesses,
         }
     }
@@ -156,6 +168,10 @@ impl Figures {
         if let Some(t) = self.median_first_cleared_s {
             println!("    first robot clear  median {t:.0} s over the seeds that cleared");
         }
+        println!(
+            "    robots cleared inside a chain  {}",
+            self.robots_cleared_in_chain
+        );
     }
 }
 
@@ -314,7 +330,7 @@ fn heads(a: HeadsArgs) -> Result<()> {
         })
         .collect();
     let trials: Vec<(usize, u64)> = (0..a.heads.len())
-        .flat_map(|k| (1..=a.seeds).map(move |seed| (k, seed)))
+        .flat_map(|k| (a.first_seed..a.first_seed + a.seeds).map(move |seed| (k, seed)))
         .collect();
     let outcomes: Vec<Outcome> = run_trials(a.threads, &trials, |&(k, seed)| {
         let mut w = World::new(scenarios[k].clone(), seed);
@@ -340,38 +356,56 @@ fn heads(a: HeadsArgs) -> Result<()> {
             .unwrap_or(0.0),
             median_fitness: median(o.iter().map(|o| o.fitness).collect()).unwrap_or(0.0),
             median_first_snakebot_s: median(o.iter().filter_map(|o| o.first_snakebot_s).collect()),
+            median_reconfiguration_s: median(
+                o.iter().filter_map(|o| o.reconfiguration_s).collect(),
+            ),
             median_max_snakebot_size: median(
                 o.iter().map(|o| o.max_snakebot_size as f64).collect(),
             )
             .unwrap_or(0.0),
+            robots_cleared_in_chain: o.iter().map(|o| o.robots_cleared_in_chain).sum(),
+            max_dock_yaw_deg: o.iter().map(|o| o.max_dock_yaw_deg).fold(0.0, f64::max),
+            seeds_toppled: o.iter().filter(|o| o.modules_toppled > 0).count(),
         })
         .collect();
     if a.json {
         println!(
             "{}",
-            serde_json::json!({ "scenario": base.name, "seconds": seconds, "rows": rows })
+            serde_json::json!({
+                "scenario": base.name,
+                "seconds": seconds,
+                "first_seed": a.first_seed,
+                "rows": rows,
+            })
         );
         return Ok(());
     }
     let opt = |v: Option<f64>| v.map_or(String::from("-"), |v| format!("{v:.0}"));
     println!(
-        "Algorithm 1 on {} ({} seeds x {} s):",
-        base.name, a.seeds, seconds
+        "Algorithm 1 on {} (seeds {}..={} x {} s):",
+        base.name,
+        a.first_seed,
+        a.first_seed + a.seeds - 1,
+        seconds
     );
     println!(
-        "{:>6} {:>14} {:>16} {:>15} {:>14} {:>8} {:>16} {:>14}",
+        "{:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9} {:>8}",
         "heads",
-        "seeds cleared",
-        "first clear, s",
-        "robots cleared",
-        "between walls",
+        "cleared",
+        "first",
+        "robots",
+        "between",
         "fitness",
-        "first Snakebot, s",
-        "largest"
+        "Snakebot",
+        "reconfig",
+        "largest",
+        "in chain",
+        "yaw, deg",
+        "toppled"
     );
     for r in &rows {
         println!(
-            "{:>6} {:>14} {:>16} {:>15} {:>14} {:>8} {:>16} {:>14}",
+            "{:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9.1} {:>8}",
             r.heads,
             format!("{}/{}", r.seeds_cleared, r.seeds),
             opt(r.median_first_cleared_s),
@@ -379,11 +413,21 @@ fn heads(a: HeadsArgs) -> Result<()> {
             r.median_between_walls_visited,
             r.median_fitness,
             opt(r.median_first_snakebot_s),
-            r.median_max_snakebot_size
+            opt(r.median_reconfiguration_s),
+            r.median_max_snakebot_size,
+            r.robots_cleared_in_chain,
+            r.max_dock_yaw_deg,
+            format!("{}/{}", r.seeds_toppled, r.seeds)
         );
     }
     println!(
-        "(medians over seeds; first clear and first Snakebot over the seeds where they happened)"
+        "cleared: seeds where a robot cleared all obstacles; first: first clear, s; robots: robots \
+         cleared; between: checkpoints between the low walls; Snakebot: first moving Snakebot, s; \
+         reconfig: first dock request to first moving Snakebot, s; largest: modules of the \
+         largest; in chain: robots, summed over seeds, that cleared while docked; yaw: the \
+         largest yaw between docked modules, over seeds; toppled: seeds where a moving \
+         Snakebot fell onto its side. Medians over seeds, times over the seeds where they \
+         happened."
     );
     Ok(())
 }

@@ -223,6 +223,15 @@ fn print_human(s: &Summary) {
             "  Snakebots        {} formed, largest {} modules, {} docks; {first}",
             o.snakebots_formed, o.max_snakebot_size, o.docking_events
         );
+        if let Some(t) = o.reconfiguration_s {
+            println!(
+                "  reconfiguration  {t:.1} s from the first dock request to a moving Snakebot"
+            );
+        }
+        println!(
+            "  yaw lock         docked modules turned at most {:.1} deg; {} robots cleared while docked",
+            o.max_dock_yaw_deg, o.robots_cleared_in_chain
+        );
     }
     if o.state_time_s[1..].iter().any(|t| *t > 0.0) {
         let shares: Vec<String> = o

@@ -8,6 +8,10 @@ use serde::Serialize;
 
 use crate::arena::Arena;
 
+/// The roll past which a Snakebot module counts as fallen onto its side, radians
+/// (60 degrees: the gait pitches modules, it never rolls them).
+pub const TOPPLED_ROLL: f64 = std::f64::consts::FRAC_PI_3;
+
 /// Running tallies of one trial.
 #[derive(Clone, Debug)]
 pub struct Metrics {
@@ -37,6 +41,17 @@ pub struct Metrics {
     pub max_snakebot_size: usize,
     /// When the first Snakebot started moving.
     pub first_snakebot_at: Option<f64>,
+    /// When the first dock request went out: where reconfiguration starts.
+    pub first_request_at: Option<f64>,
+    /// Robots that cleared all obstacles while docked: a chain got through the
+    /// high walls, which only single robots should pass.
+    pub cleared_in_chain: usize,
+    /// The largest yaw any dock has shown, radians: the paper's yaw actuators are
+    /// locked (§3.2), so this measures how far the lock gives.
+    pub max_dock_yaw: f64,
+    /// Per robot, whether it has ever lain on its side while moving in a
+    /// Snakebot.
+    pub toppled: Vec<bool>,
     moving: Vec<bool>,
     /// Seconds spent in each state 0..=4, summed over robots.
     pub state_time_s: [f64; 5],
@@ -72,6 +87,10 @@ impl Metrics {
             snakebots_formed: 0,
             max_snakebot_size: 0,
             first_snakebot_at: None,
+            first_request_at: None,
+            cleared_in_chain: 0,
+            max_dock_yaw: 0.0,
+            toppled: vec![false; robots],
             moving: vec![false; robots],
             state_time_s: [0.0; 5],
             transitions: BTreeMap::new(),
@@ -126,8 +145,27 @@ impl Metrics {
         self.moving = moving;
     }
 
-    /// Looks at robot `robot`'s centre at `time`.
-    pub fn observe(&mut self, time: f64, robot: usize, [x, y, z]: [f64; 3]) {
+    /// Notes a dock request sent at `time`.
+    pub fn observe_request(&mut self, time: f64) {
+        self.first_request_at.get_or_insert(time);
+    }
+
+    /// Notes robot `robot`'s roll (radians) while it moves in a Snakebot: past
+    /// [`TOPPLED_ROLL`] it has fallen onto its side.
+    pub fn observe_snakebot_roll(&mut self, robot: usize, roll: f64) {
+        if roll.abs() > TOPPLED_ROLL {
+            self.toppled[robot] = true;
+        }
+    }
+
+    /// Notes the yaw of one dock, radians.
+    pub fn observe_dock_yaw(&mut self, yaw: f64) {
+        self.max_dock_yaw = self.max_dock_yaw.max(yaw.abs());
+    }
+
+    /// Looks at robot `robot`'s centre at `time`; `docked` says whether either of
+    /// its connectors holds or is held.
+    pub fn observe(&mut self, time: f64, robot: usize, [x, y, z]: [f64; 3], docked: bool) {
         self.max_x = self.max_x.max(x);
         self.reached_x[robot] = self.reached_x[robot].max(x);
         // A centre more than a shell's width outside the floor or below it has left
@@ -143,6 +181,9 @@ impl Metrics {
         }
         if self.cleared_x.is_some_and(|cx| x > cx) && self.cleared_at[robot].is_none() {
             self.cleared_at[robot] = Some(time);
+            if docked {
+                self.cleared_in_chain += 1;
+            }
         }
         let reach = (self.radius_sq.sqrt() / self.spacing).ceil() as i64;
         let (ci, cj) = (
@@ -228,6 +269,18 @@ pub struct Outcome {
     pub max_snakebot_size: usize,
     /// When the first Snakebot started moving, seconds.
     pub first_snakebot_s: Option<f64>,
+    /// Reconfiguration time: from the first dock request to the first moving
+    /// Snakebot, seconds.
+    pub reconfiguration_s: Option<f64>,
+    /// Robots that crossed the last high wall while docked (0 expected: the high
+    /// walls are meant to stop Snakebots).
+    pub robots_cleared_in_chain: usize,
+    /// The largest relative yaw between two docked modules at any step, degrees
+    /// (the yaw actuators are locked, so small).
+    pub max_dock_yaw_deg: f64,
+    /// Robots that fell onto their side while moving in a Snakebot (the paper:
+    /// "the Snakebots are prone to falling over").
+    pub modules_toppled: usize,
     /// Docks made: a front connector catching a rear one.
     pub docking_events: usize,
     /// Seconds spent in each state 0..=4, summed over robots.

@@ -64,9 +64,13 @@ impl PheromoneGrid {
     /// least `clearance` from walls (their radius plus the distance at which they
     /// turn away).
     ///
-    /// A cell whose centre lies closer to a wall than that counts as wall: no
-    /// robot's centre stands there, so it would never be marked, and robots
-    /// following the gradient would press forever against the wall toward it.
+    /// A cell in which no point keeps that clearance counts as wall: no robot's
+    /// centre stands there, so it would never be marked, and robots following the
+    /// gradient would press forever against the wall toward it. Points are tried
+    /// on a 3 x 3 lattice inside the cell, not at its centre alone, so that a gap
+    /// in a wall stays open whatever its position relative to the grid (with the
+    /// centre alone, a 20 cm gap was closed or open depending on where the cell
+    /// boundaries fell).
     pub fn new(spec: &PheromoneSpec, arena: &Arena, clearance: f64) -> Self {
         let nx = (arena.length / spec.cell).ceil() as usize;
         let ny = (arena.width / spec.cell).ceil() as usize;
@@ -74,8 +78,13 @@ impl PheromoneGrid {
             |i: usize, j: usize| ((i as f64 + 0.5) * spec.cell, (j as f64 + 0.5) * spec.cell);
         let obstacles = arena.obstacles();
         let mut wall = vec![false; nx * ny];
-        let unreachable =
-            |x: f64, y: f64| arena.walls.iter().any(|w| w.distance(x, y) <= clearance);
+        let reachable = |x: f64, y: f64| arena.walls.iter().all(|w| w.distance(x, y) > clearance);
+        let lattice = [-1.0 / 3.0, 0.0, 1.0 / 3.0].map(|f| f * spec.cell);
+        let unreachable = |x: f64, y: f64| {
+            !lattice
+                .iter()
+                .any(|dx| lattice.iter().any(|dy| reachable(x + dx, y + dy)))
+        };
         for j in 0..ny {
             for i in 0..nx {
                 let (x, y) = centre(i, j);

@@ -30,6 +30,10 @@ pub struct Pose {
     pub heading: f64,
     /// Angle between the shell's up axis and the vertical, radians.
     pub tilt: f64,
+    /// Angle between the shell's lateral (axle) axis and the floor plane, radians:
+    /// the gait pitches modules but never rolls them, so a Snakebot module far
+    /// from 0 here has fallen onto its side.
+    pub roll: f64,
 }
 
 /// Which of a robot's two connectors.
@@ -64,6 +68,7 @@ pub struct Physics {
     connectors: [Vec3; 2],
     pitch_damping: f32,
     actuator_motor: (f32, f32),
+    actuator_max_torque: f32,
     capture_distance: f32,
     capture_cos: f32,
     chain_extra_iterations: usize,
@@ -187,6 +192,7 @@ impl Physics {
                 scenario.snakebot.motor_stiffness as f32,
                 scenario.snakebot.motor_damping as f32,
             ),
+            actuator_max_torque: scenario.snakebot.motor_max_torque as f32,
             capture_distance: scenario.docking.capture_distance as f32,
             capture_cos: (scenario.docking.capture_angle_deg as f32)
                 .to_radians()
@@ -250,10 +256,12 @@ impl Physics {
         let rot = *body.rotation();
         let forward = rot * Vec3::X;
         let up = rot * Vec3::Z;
+        let lateral = rot * Vec3::Y;
         Pose {
             position: [t.x as f64, t.y as f64, t.z as f64],
             heading: (forward.y as f64).atan2(forward.x as f64),
             tilt: (up.z.clamp(-1.0, 1.0) as f64).acos(),
+            roll: (lateral.z.clamp(-1.0, 1.0) as f64).asin(),
         }
     }
 
@@ -297,6 +305,17 @@ impl Physics {
     /// The robot whose rear connector robot `i`'s front connector holds.
     pub fn front_partner(&self, i: usize) -> Option<usize> {
         self.robots[i].front.map(|(a, _)| a)
+    }
+
+    /// How far robot `b`'s dock has turned about the yaw axis, which the paper keeps
+    /// locked (§3.2): the angle, in radians, between `b`'s forward axis and the plane
+    /// in which the pitch hinge lets it swing, as seen from the robot whose rear `b`
+    /// holds. 0 for a perfect lock, whatever the pitch; `None` when `b` holds no dock.
+    pub fn dock_yaw(&self, b: usize) -> Option<f64> {
+        let (a, _) = self.robots[b].front?;
+        let forward_b = *self.shell(b).rotation() * Vec3::X;
+        let seen_from_a = self.shell(a).rotation().inverse() * forward_b;
+        Some((seen_from_a.y as f64).clamp(-1.0, 1.0).asin())
     }
 
     /// The robot whose front connector holds robot `i`'s rear connector.
@@ -343,7 +362,8 @@ impl Physics {
             .local_anchor1(self.connectors[Connector::Rear as usize])
             .local_anchor2(self.connectors[Connector::Front as usize])
             .contacts_enabled(false)
-            .motor_position(0.0, stiffness, damping);
+            .motor_position(0.0, stiffness, damping)
+            .motor_max_force(self.actuator_max_torque);
         let handle =
             self.world
                 .insert_impulse_joint(self.robots[a].shell, self.robots[b].shell, joint);

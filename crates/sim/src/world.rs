@@ -10,7 +10,7 @@ use crate::arena::Arena;
 use crate::metrics::{Metrics, Outcome};
 use crate::pheromone::PheromoneGrid;
 use crate::physics::{Physics, Pose};
-use crate::radio::{Radio, Received};
+use crate::radio::{Message, Radio, Received};
 use crate::robot::swarm::SwarmParams;
 use crate::robot::{
     Actuation, Algorithm1, AssembleBrain, Brain, HormoneBrain, Perception, Rule, State, SwarmBrain,
@@ -233,6 +233,13 @@ impl World {
             self.docking_events += 1;
         }
         self.physics.set_pitch(i, act.pitch);
+        if act
+            .messages
+            .iter()
+            .any(|m| matches!(m.message, Message::DockRequest { .. }))
+        {
+            self.metrics.observe_request(self.time());
+        }
         self.radio.send(i, &act.messages);
     }
 
@@ -261,7 +268,15 @@ impl World {
                 module: self.brains[i].chain().zip(self.brains[i].module_id()),
                 activity: self.brains[i].activity(),
             });
-            self.metrics.observe(time, i, pose.position);
+            let docked =
+                self.physics.front_partner(i).is_some() || self.physics.rear_partner(i).is_some();
+            self.metrics.observe(time, i, pose.position, docked);
+            if self.brains[i].state() == State::Snakebot {
+                self.metrics.observe_snakebot_roll(i, pose.roll);
+            }
+            if let Some(yaw) = self.physics.dock_yaw(i) {
+                self.metrics.observe_dock_yaw(yaw);
+            }
             if self.steps > 0 {
                 let dt = self.scenario.physics.control_step;
                 self.metrics
@@ -295,6 +310,13 @@ impl World {
             snakebots_formed: m.snakebots_formed,
             max_snakebot_size: m.max_snakebot_size,
             first_snakebot_s: m.first_snakebot_at,
+            reconfiguration_s: m
+                .first_snakebot_at
+                .zip(m.first_request_at)
+                .map(|(moved, asked)| moved - asked),
+            robots_cleared_in_chain: m.cleared_in_chain,
+            max_dock_yaw_deg: m.max_dock_yaw.to_degrees(),
+            modules_toppled: m.toppled.iter().filter(|t| **t).count(),
             docking_events: self.docking_events,
             state_time_s: m.state_time_s,
             transitions: m

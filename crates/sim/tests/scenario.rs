@@ -39,7 +39,7 @@ fn impossible_values_name_their_key_path() {
             "positive",
         ),
         (
-            ("x = 6.5", "x = 30.0"),
+            ("x = 6.45", "x = 30.0"),
             "arena.walls[2].x",
             "outside the arena",
         ),

@@ -1,5 +1,6 @@
 //! The swarm in physics, over several seeds: it explores the west end of the
-//! corridor and cannot leave it, and a seed replays bit for bit.
+//! corridor and cannot leave it, single robots wind through the high walls' offset
+//! gaps, and a seed replays bit for bit.
 
 use std::sync::Arc;
 
@@ -69,4 +70,30 @@ fn one_seed_replays_bit_for_bit() {
         poses(&other[0]),
         "another seed gives another trial"
     );
+}
+
+#[test]
+fn single_robots_wind_through_the_high_walls_offset_gaps() {
+    // The built-in `gaps` scenario: the swarm starts between the last low wall and
+    // the first high wall. Robots get through within ~40 s when measured; 150 s
+    // leaves room while still proving the gaps are passable.
+    let seeds = [1, 2, 3, 4, 5, 6];
+    let worlds = common::trials(
+        &Arc::new(Scenario::gaps()),
+        ControllerKind::Swarm,
+        &seeds,
+        150.0,
+    );
+    let through: Vec<_> = worlds
+        .iter()
+        .map(|w| (w.seed(), w.outcome().robots_cleared))
+        .collect();
+    let passed = through.iter().filter(|(_, n)| *n > 0).count();
+    assert!(
+        passed >= 5,
+        "(seed, robots through) = {through:?}: the gaps should let single robots pass"
+    );
+    for w in &worlds {
+        assert_eq!(w.outcome().robots_escaped, 0, "seed {}", w.seed());
+    }
 }

@@ -708,6 +708,10 @@ impl Docking {
             WaitStage::LeadingOut { until } => {
                 if p.time >= until {
                     w.stage = WaitStage::Facing { lead_out: false };
+                } else if self.blocked_ahead(p) {
+                    // The way east is blocked: this is where the Snakebot is
+                    // needed, so the chain grows here, where the swarm has piled up.
+                    w.stage = WaitStage::Facing { lead_out: false };
                 } else {
                     // Turn away from the nearer side that an IR ray sees; with
                     // nothing seen, head east.
@@ -773,6 +777,19 @@ impl Docking {
                 (Role::Waiting(w), None)
             }
         }
+    }
+
+    /// Whether, facing east, both central IR rays see something close: a wall
+    /// across the way rather than a robot or a corner to one side.
+    fn blocked_ahead(&self, p: &Perception) -> bool {
+        let facing_east = wrap_angle(p.heading).abs() < 0.35;
+        let mut central = self
+            .params
+            .ir_angles
+            .iter()
+            .zip(p.ir)
+            .filter(|(angle, _)| angle.abs() < 0.35);
+        facing_east && central.all(|(_, d)| d.is_some_and(|d| d < self.params.avoid_distance))
     }
 
     /// The reply window closed: guide the closest replier, or, with nobody, ask
@@ -996,10 +1013,11 @@ enum Stage {
     BackOff { until: f64 },
 }
 
-/// Cruising speed to the standoff point, m/s.
-const CRUISE: f64 = 0.1;
-/// Creeping speed of the final straight approach, m/s.
-const CREEP: f64 = 0.05;
+/// Creeping speed of the final straight approach, m/s: slow enough for the IR
+/// centring to act; the electromagnet's 3 cm reach forgives the rest.
+const CREEP: f64 = 0.08;
+/// Speed over the last 5 cm to the standoff point, m/s.
+const ARRIVE: f64 = 0.05;
 /// Lateral clearance kept from the waiting chain's axis when steering round it, metres.
 const CHAIN_CLEARANCE: f64 = 0.10;
 
@@ -1117,7 +1135,7 @@ impl Approach {
         }
         let waypoint = self.waypoint(params, p.odometry, target);
         let near_goal = distance(p.odometry, standoff) < 0.05;
-        let speed = if near_goal { 0.03 } else { CRUISE };
+        let speed = if near_goal { ARRIVE } else { params.max_speed };
         self.avoiding_or(params, p, a, |a| go_to(a, params, p, waypoint, speed));
         Stage::ToStandoff
     }
@@ -1230,7 +1248,9 @@ impl Approach {
             Some((dir, turn_until, _)) if p.time < turn_until => {
                 set_wheels(a, params, 0.0, 2.0 * dir)
             }
-            Some((_, _, run_until)) if p.time < run_until => set_wheels(a, params, CRUISE, 0.0),
+            Some((_, _, run_until)) if p.time < run_until => {
+                set_wheels(a, params, params.max_speed, 0.0)
+            }
             _ => {
                 self.detour = None;
                 drive(a);

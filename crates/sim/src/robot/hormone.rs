@@ -10,7 +10,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::docking::{Docking, DockingEvent, DockingParams, ModuleSizes};
+use super::docking::{Docking, DockingEvent, DockingParams, ModuleSizes, Phase};
 use super::increment::{HormonePerception, Rule};
 use super::swarm::SwarmParams;
 use super::{Actuation, Brain, Message, Perception, RobotId, State, SwarmBrain};
@@ -187,9 +187,16 @@ impl Brain for HormoneBrain {
                 .impatience
                 .step(|level| rule.increment(&perception, state, level))
             {
-                self.fire(state, p.time);
-                self.requests = 0;
-                self.last_state = self.state();
+                // A robot that has answered a request or is driving to dock has
+                // already chosen to join: its impatience is consumed without
+                // action. Firing 2 -> 3 there abandoned the dock half-way, and with
+                // NHEADMODULES = 2 every docker did so until no dock ever finished.
+                let joining = matches!(self.docking.phase(), Phase::Answered | Phase::Approaching);
+                if !joining {
+                    self.fire(state, p.time);
+                    self.requests = 0;
+                    self.last_state = self.state();
+                }
             }
         }
         self.reading = HormoneReading {

@@ -350,6 +350,9 @@ pub struct SnakebotSpec {
     pub motor_stiffness: f64,
     /// Damping of the pitch and yaw position motors.
     pub motor_damping: f64,
+    /// The most torque a pitch actuator gives, N m: a servo stalls rather than
+    /// push without limit.
+    pub motor_max_torque: f64,
     /// Solver iterations a docked module's island gets on top of `physics.solver_iterations`.
     pub extra_solver_iterations: usize,
 }
@@ -363,12 +366,45 @@ impl Scenario {
             .expect("built-in corridor is valid")
     }
 
+    /// The high walls' check: the corridor with the swarm controller and the
+    /// robots starting between the last low wall and the first high wall, so that
+    /// only single robots winding through the offset gaps can clear (the paper's
+    /// "small offset gaps that give individual robots the opportunity to
+    /// circumnavigate").
+    pub fn gaps() -> Self {
+        let mut s = Self::corridor();
+        s.name = "gaps".into();
+        s.controller = ControllerKind::Swarm;
+        let face = |kind: WallKind, east: bool| {
+            let walls = s.arena.walls.iter().filter(|w| w.kind == kind);
+            let faces = walls.map(|w| w.x + if east { 1.0 } else { -1.0 } * w.thickness / 2.0);
+            if east {
+                faces.fold(f64::NEG_INFINITY, f64::max)
+            } else {
+                faces.fold(f64::INFINITY, f64::min)
+            }
+        };
+        // A centimetre clear of each wall, beyond the robot's radius.
+        let margin = s.robot.diameter / 2.0 + 0.01;
+        s.start.x = [
+            face(WallKind::Low, true) + margin,
+            face(WallKind::High, false) - margin,
+        ];
+        s.validate()
+            .expect("the gaps scenario is the corridor, re-placed");
+        s
+    }
+
     /// Names of the built-in scenarios.
-    pub const BUILT_IN: &[&str] = &["corridor"];
+    pub const BUILT_IN: &[&str] = &["corridor", "gaps"];
 
     /// A built-in scenario by name.
     pub fn built_in(name: &str) -> Option<Self> {
-        (name == "corridor").then(Self::corridor)
+        match name {
+            "corridor" => Some(Self::corridor()),
+            "gaps" => Some(Self::gaps()),
+            _ => None,
+        }
     }
 
     /// Parses and validates a scenario; `origin` names the source in errors.

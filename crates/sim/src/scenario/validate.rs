@@ -228,11 +228,9 @@ impl Scenario {
                 ),
             ));
         }
-        if let Some(w) = a
-            .walls
-            .iter()
-            .find(|w| w.x - w.thickness / 2.0 - radius < s.x[1])
-        {
+        if let Some(w) = a.walls.iter().find(|w| {
+            w.x - w.thickness / 2.0 - radius < s.x[1] && w.x + w.thickness / 2.0 + radius > s.x[0]
+        }) {
             return Err(invalid(
                 "start.x",
                 format!("the start area overlaps the wall at x = {}", w.x),
@@ -377,6 +375,7 @@ impl Scenario {
         non_negative("hormone.request_ceiling", h.request_ceiling)?;
         positive("snakebot.motor_stiffness", g.motor_stiffness)?;
         non_negative("snakebot.motor_damping", g.motor_damping)?;
+        positive("snakebot.motor_max_torque", g.motor_max_torque)?;
         Ok(())
     }
 

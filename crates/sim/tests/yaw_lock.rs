@@ -1,0 +1,157 @@
+//! The Snakebot's locked yaw (§3.2) in physics: a crawling chain stays straight
+//! against walls, so it cannot make the S-bend between the high walls' offset
+//! gaps, which only single robots pass (§5).
+
+mod common;
+
+use snakeswarm_sim::arena::Arena;
+use snakeswarm_sim::physics::Physics;
+use snakeswarm_sim::robot::{Actuation, Gait};
+use snakeswarm_sim::scenario::{Scenario, WallKind, WallSpec};
+
+/// The yaw the lock may give, degrees (the fidelity issue's bar).
+const MAX_YAW_DEG: f64 = 5.0;
+
+/// What a crawling chain did: the largest yaw of any dock at any step, and the
+/// easternmost x any module's centre reached.
+struct Crawl {
+    max_yaw_deg: f64,
+    max_x: f64,
+}
+
+/// Crawls a chain of `n` modules, head at `(x, y)` facing `heading`, docked
+/// straight behind it, under the Snakebot brain's gait and steering for
+/// `seconds`.
+fn crawl(
+    s: &Scenario,
+    arena: &Arena,
+    n: usize,
+    (x, y, heading): (f64, f64, f64),
+    seconds: f64,
+) -> Crawl {
+    let d = s.robot.diameter;
+    let starts: Vec<_> = (0..n)
+        .map(|k| {
+            let back = k as f64 * d;
+            (x - back * heading.cos(), y - back * heading.sin(), heading)
+        })
+        .collect();
+    let mut p = Physics::new(s, arena, &starts);
+    for k in 1..n {
+        p.dock(k, k - 1);
+    }
+    let gaits: Vec<_> = (0..n)
+        .map(|k| Gait::new(s.snakebot.clone(), k, n, 0.0, 0.0))
+        .collect();
+    let dt = s.physics.control_step;
+    let mut crawl = Crawl {
+        max_yaw_deg: 0.0,
+        max_x: f64::NEG_INFINITY,
+    };
+    for step in 0..(seconds / dt).round() as usize {
+        let t = step as f64 * dt;
+        for (k, gait) in gaits.iter().enumerate() {
+            let mut a = Actuation::default();
+            gait.actuate(t, p.pose(k).heading, &mut a);
+            p.set_wheel_speeds(k, a.left, a.right);
+            p.set_pitch(k, a.pitch);
+        }
+        p.step();
+        for k in 0..n {
+            crawl.max_x = crawl.max_x.max(p.pose(k).position[0]);
+            if let Some(yaw) = p.dock_yaw(k) {
+                crawl.max_yaw_deg = crawl.max_yaw_deg.max(yaw.abs().to_degrees());
+            }
+        }
+    }
+    crawl
+}
+
+/// The corridor's high walls alone on a floor, and the x of the first one's west
+/// face and of the last one's east face.
+fn high_walls() -> (Scenario, Arena, f64, f64) {
+    let corridor = Scenario::corridor();
+    let high: Vec<WallSpec> = corridor
+        .arena
+        .walls
+        .iter()
+        .filter(|w| w.kind == WallKind::High)
+        .map(|w| WallSpec {
+            x: w.x - 5.0,
+            ..w.clone()
+        })
+        .collect();
+    let west = high
+        .iter()
+        .map(|w| w.x - w.thickness / 2.0)
+        .fold(f64::INFINITY, f64::min);
+    let east = high
+        .iter()
+        .map(|w| w.x + w.thickness / 2.0)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let (s, arena) = common::floor(east + 1.5, corridor.arena.width, high);
+    (s, arena, west, east)
+}
+
+#[test]
+fn a_nine_module_snakebot_driven_at_the_high_walls_never_gets_a_module_past_them() {
+    let (s, arena, west, east) = high_walls();
+    // Head 30 cm short of the first wall: in line with its gap (the closest a chain
+    // comes to threading it), beside it, and angled toward the second gap.
+    let starts = [
+        (west - 0.3, 0.1, 0.0),
+        (west - 0.3, 0.12, 0.15),
+        (west - 0.3, 0.3, -0.2),
+        (west - 0.3, 0.5, 0.0),
+        (west - 0.3, 0.2, 0.4),
+    ];
+    for start in starts {
+        let c = crawl(&s, &arena, 9, start, 150.0);
+        assert!(
+            c.max_x < east,
+            "from {start:?}: a module reached x = {:.3}, past the last high wall at {east:.3}",
+            c.max_x
+        );
+        assert!(
+            c.max_x > west - 0.1,
+            "from {start:?}: the chain never reached the walls (x = {:.3})",
+            c.max_x
+        );
+        assert!(
+            c.max_yaw_deg <= MAX_YAW_DEG,
+            "from {start:?}: a dock turned {:.1} degrees",
+            c.max_yaw_deg
+        );
+    }
+}
+
+#[test]
+fn the_yaw_between_docked_modules_stays_under_five_degrees_while_the_gait_runs_into_a_wall() {
+    // A high wall straight across, met head-on and at angles, with 9 and 15 modules.
+    let wall = WallSpec {
+        kind: WallKind::High,
+        x: 1.5,
+        thickness: 0.05,
+        height: 0.3,
+        span: None,
+        gaps: vec![],
+    };
+    let (s, arena) = common::floor(2.5, 1.0, vec![wall]);
+    for (n, heading, y) in [
+        (9, 0.0, 0.5),
+        (9, 0.3, 0.4),
+        (15, -0.25, 0.6),
+        (15, 0.0, 0.5),
+    ] {
+        let c = crawl(&s, &arena, n, (1.3, y, heading), 60.0);
+        assert!(
+            c.max_x > 1.35,
+            "{n} modules at {heading} rad never reached the wall"
+        );
+        assert!(
+            c.max_yaw_deg <= MAX_YAW_DEG,
+            "{n} modules at {heading} rad: a dock turned {:.1} degrees",
+            c.max_yaw_deg
+        );
+    }
+}
