@@ -54,6 +54,10 @@ fn run_json_prints_one_summary_object_and_out_writes_files() {
         "max_x",
         "wall_s",
         "realtime_factor",
+        "reconfiguration_s",
+        "robots_cleared_in_chain",
+        "max_dock_yaw_deg",
+        "modules_toppled",
     ] {
         assert!(
             summary.get(key).is_some(),
@@ -63,6 +67,7 @@ fn run_json_prints_one_summary_object_and_out_writes_files() {
     assert_eq!(summary["seed"], 4);
     assert_eq!(summary["robots"], 15);
     assert!(summary["first_cleared_s"].is_null());
+    assert_eq!(summary["robots_cleared_in_chain"], 0);
     let written: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(
@@ -412,4 +417,41 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
         experiment("1", "2"),
         "same report, from scratch, on one thread"
     );
+}
+
+#[test]
+fn experiment_heads_runs_the_seeds_from_first_seed_and_reports_the_fidelity_figures() {
+    let o = snakeswarm(&[
+        "experiment",
+        "heads",
+        "--heads",
+        "1",
+        "--seeds",
+        "2",
+        "--first-seed",
+        "7",
+        "--seconds",
+        "4",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(report["first_seed"], 7);
+    let row = &report["rows"][0];
+    for key in [
+        "median_reconfiguration_s",
+        "robots_cleared_in_chain",
+        "max_dock_yaw_deg",
+        "seeds_toppled",
+    ] {
+        assert!(row.get(key).is_some(), "the row lacks `{key}`: {row}");
+    }
+    // The row's median fitness is that of seeds 7 and 8, run one by one.
+    let fitness = |seed: &str| {
+        let o = snakeswarm(&["run", "--seconds", "4", "--seed", seed, "--json"]);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["fitness"].as_f64().unwrap()
+    };
+    let expected = (fitness("7") + fitness("8")) / 2.0;
+    assert_eq!(row["median_fitness"].as_f64().unwrap(), expected);
 }
