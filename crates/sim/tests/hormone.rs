@@ -67,14 +67,14 @@ fn one_head_forms_a_snakebot_in_minutes_and_clears_and_no_chain_passes_the_high_
     let cleared = one.iter().filter(|o| o.robots_cleared > 0).count();
     assert!(cleared >= 4, "1 head: {:?}", summary(&one));
     // The paper's first Snakebot moves at 4 min 20 s (Figure 5c); measured here
-    // over seeds 1..=5: 271 to 310 s. Before reconfiguration was sped up: 443 s.
+    // over seeds 1..=5: 254 to 295 s. Before reconfiguration was sped up: 443 s.
     let first_snakebot = median(
         one.iter()
             .map(|o| o.first_snakebot_s.unwrap_or(f64::INFINITY))
             .collect(),
     );
     assert!(
-        first_snakebot <= 330.0,
+        first_snakebot <= 300.0,
         "1 head: median first moving Snakebot {first_snakebot} s: {:?}",
         summary(&one)
     );

@@ -1015,9 +1015,9 @@ enum Stage {
 
 /// Creeping speed of the final straight approach, m/s: slow enough for the IR
 /// centring to act; the electromagnet's 3 cm reach forgives the rest.
-const CREEP: f64 = 0.08;
+const CREEP: f64 = 0.1;
 /// Speed over the last 5 cm to the standoff point, m/s.
-const ARRIVE: f64 = 0.05;
+const ARRIVE: f64 = 0.08;
 /// Lateral clearance kept from the waiting chain's axis when steering round it, metres.
 const CHAIN_CLEARANCE: f64 = 0.10;
 
@@ -1076,7 +1076,7 @@ impl Approach {
                 } else {
                     -1.0
                 };
-                self.avoiding_or(params, p, a, |a| set_wheels(a, params, 0.05, 0.5 * side));
+                self.avoiding_or(params, p, a, |a| set_wheels(a, params, 0.1, 1.0 * side));
                 stage
             }
             (Stage::Localising { .. }, Some(_)) => Stage::ToStandoff,
@@ -1088,7 +1088,7 @@ impl Approach {
                 } else {
                     let error = wrap_angle(self.heading - p.heading);
                     set_wheels(a, params, 0.0, (4.0 * error).clamp(-1.5, 1.5));
-                    if error.abs() < 2f64.to_radians() {
+                    if error.abs() < 5f64.to_radians() {
                         Stage::Final {
                             since: p.time,
                             best: f64::INFINITY,

@@ -305,6 +305,28 @@ mod tests {
     }
 
     #[test]
+    fn a_robot_driving_to_dock_never_initiates_however_impatient() {
+        let (mut b, dt) = brain();
+        // Chosen by robot 7 at once, and kept on by its guides: the robot drives to
+        // dock on explored ground with no chain of 2 known, where a free robot
+        // fires 2 -> 3 within seconds (the test above).
+        let guide = Received {
+            addressed: true,
+            ..heard(Message::Guide {
+                chain: 7,
+                heading: 0.0,
+            })
+        };
+        let mut t = 0.0;
+        while t < 30.0 {
+            step(&mut b, t, 900.0, std::slice::from_ref(&guide));
+            assert_eq!(b.state(), State::ReadyToJoin, "initiated at {t:.1} s");
+            assert_eq!(b.docking.phase(), Phase::Approaching);
+            t += dt;
+        }
+    }
+
+    #[test]
     fn largest_module_size_expires_when_chain_broadcasts_stop() {
         let (mut b, dt) = brain();
         let memory = Scenario::corridor().docking.chain_memory;
