@@ -93,35 +93,43 @@ fn high_walls() -> (Scenario, Arena, f64, f64) {
     (s, arena, west, east)
 }
 
+/// Chain lengths driven at the high walls. From the same starts, chains of 6 to 8
+/// modules got through in 1 or 2 of 5 when measured: the walls stop long chains only.
+const STOPPED_LENGTHS: [usize; 3] = [9, 12, 15];
+
 #[test]
-fn a_nine_module_snakebot_driven_at_the_high_walls_never_gets_a_module_past_them() {
+fn snakebots_of_nine_or_more_driven_at_the_high_walls_never_get_a_module_past_them() {
     let (s, arena, west, east) = high_walls();
     // Head 30 cm short of the first wall: in line with its gap (the closest a chain
-    // comes to threading it), beside it, and angled toward the second gap.
+    // comes to threading it), angled into it, beside it, and angled toward the
+    // second gap; every chain's tail starts clear of the side walls.
     let starts = [
         (west - 0.3, 0.1, 0.0),
-        (west - 0.3, 0.12, 0.15),
+        (west - 0.3, 0.12, -0.15),
         (west - 0.3, 0.3, -0.2),
         (west - 0.3, 0.5, 0.0),
-        (west - 0.3, 0.2, 0.4),
+        (west - 0.3, 0.6, 0.3),
     ];
-    for start in starts {
-        let c = crawl(&s, &arena, 9, start, 150.0);
-        assert!(
-            c.max_x < east,
-            "from {start:?}: a module reached x = {:.3}, past the last high wall at {east:.3}",
-            c.max_x
-        );
-        assert!(
-            c.max_x > west - 0.1,
-            "from {start:?}: the chain never reached the walls (x = {:.3})",
-            c.max_x
-        );
-        assert!(
-            c.max_yaw_deg <= MAX_YAW_DEG,
-            "from {start:?}: a dock turned {:.1} degrees",
-            c.max_yaw_deg
-        );
+    for n in STOPPED_LENGTHS {
+        for start in starts {
+            let c = crawl(&s, &arena, n, start, 150.0);
+            assert!(
+                c.max_x < east,
+                "{n} modules from {start:?}: a module reached x = {:.3}, past the last high \
+                 wall at {east:.3}",
+                c.max_x
+            );
+            assert!(
+                c.max_x > west - 0.1,
+                "{n} modules from {start:?}: the chain never reached the walls (x = {:.3})",
+                c.max_x
+            );
+            assert!(
+                c.max_yaw_deg <= MAX_YAW_DEG,
+                "{n} modules from {start:?}: a dock turned {:.1} degrees",
+                c.max_yaw_deg
+            );
+        }
     }
 }
 
