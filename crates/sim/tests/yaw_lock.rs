@@ -67,8 +67,9 @@ fn crawl(
     crawl
 }
 
-/// The corridor's high walls alone on a floor, and the x of the first one's west
-/// face and of the last one's east face.
+/// The corridor's high walls alone on a floor (moved 5 m west, so the floor and
+/// the chains' start stay short), and the x of the first one's west face and of
+/// the last one's east face.
 fn high_walls() -> (Scenario, Arena, f64, f64) {
     let corridor = Scenario::corridor();
     let high: Vec<WallSpec> = corridor
@@ -81,15 +82,17 @@ fn high_walls() -> (Scenario, Arena, f64, f64) {
             ..w.clone()
         })
         .collect();
-    let west = high
-        .iter()
-        .map(|w| w.x - w.thickness / 2.0)
-        .fold(f64::INFINITY, f64::min);
-    let east = high
+    let last = high
         .iter()
         .map(|w| w.x + w.thickness / 2.0)
+        .fold(0.0, f64::max);
+    let (s, arena) = common::floor(last + 1.5, corridor.arena.width, high);
+    let boxes = arena.obstacles();
+    let west = boxes.iter().map(|b| b.x_min).fold(f64::INFINITY, f64::min);
+    let east = boxes
+        .iter()
+        .map(|b| b.x_max)
         .fold(f64::NEG_INFINITY, f64::max);
-    let (s, arena) = common::floor(east + 1.5, corridor.arena.width, high);
     (s, arena, west, east)
 }
 

@@ -375,21 +375,16 @@ impl Scenario {
         let mut s = Self::corridor();
         s.name = "gaps".into();
         s.controller = ControllerKind::Swarm;
-        let face = |kind: WallKind, east: bool| {
-            let walls = s.arena.walls.iter().filter(|w| w.kind == kind);
-            let faces = walls.map(|w| w.x + if east { 1.0 } else { -1.0 } * w.thickness / 2.0);
-            if east {
-                faces.fold(f64::NEG_INFINITY, f64::max)
-            } else {
-                faces.fold(f64::INFINITY, f64::min)
-            }
-        };
+        let walls = |kind: WallKind| s.arena.walls.iter().filter(move |w| w.kind == kind);
+        let low_east = walls(WallKind::Low)
+            .map(|w| w.x + w.thickness / 2.0)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let high_west = walls(WallKind::High)
+            .map(|w| w.x - w.thickness / 2.0)
+            .fold(f64::INFINITY, f64::min);
         // A centimetre clear of each wall, beyond the robot's radius.
         let margin = s.robot.diameter / 2.0 + 0.01;
-        s.start.x = [
-            face(WallKind::Low, true) + margin,
-            face(WallKind::High, false) - margin,
-        ];
+        s.start.x = [low_east + margin, high_west - margin];
         s.validate()
             .expect("the gaps scenario is the corridor, re-placed");
         s
