@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::arena::Arena;
-use crate::physics::Physics;
+use crate::engine::{Bodies, Engine};
 use crate::robot::pitch_target;
 use crate::scenario::{Scenario, WallKind, WallSpec};
 use crate::seed;
@@ -64,7 +64,7 @@ pub fn climb(base: &Scenario, length: usize, height: f64, seed: u64, seconds: f6
         .map(|k| (HEAD_X - k as f64 * d, y0, rng.random_range(-0.03..0.03)))
         .collect();
     let phase = rng.random_range(0.0..std::f64::consts::TAU);
-    let mut physics = Physics::new(&s, &arena, &starts);
+    let mut physics = Bodies::new(&s, &arena, &starts);
     for k in 1..length {
         physics.dock(k, k - 1);
     }
@@ -72,7 +72,7 @@ pub fn climb(base: &Scenario, length: usize, height: f64, seed: u64, seconds: f6
     let dt = s.physics.control_step;
     let steps = (seconds / dt).round() as usize;
     let centre_x =
-        |p: &Physics| (0..length).map(|k| p.pose(k).position[0]).sum::<f64>() / length as f64;
+        |p: &Bodies| (0..length).map(|k| p.pose(k).position[0]).sum::<f64>() / length as f64;
     let (start_centre, start_head) = (centre_x(&physics), physics.pose(0).position[0]);
     let mut crossed_at_s = None;
     for step in 0..steps {

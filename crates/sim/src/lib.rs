@@ -23,9 +23,9 @@
 pub mod arena;
 pub mod calibration;
 pub mod climb;
+pub mod engine;
 pub mod metrics;
 pub mod pheromone;
-pub mod physics;
 pub mod radio;
 pub mod record;
 pub mod robot;

@@ -7,9 +7,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::arena::Arena;
+use crate::engine::{Bodies, Engine, Pose};
 use crate::metrics::{Metrics, Outcome};
 use crate::pheromone::PheromoneGrid;
-use crate::physics::{Physics, Pose};
 use crate::radio::{Message, Radio, Received};
 use crate::robot::swarm::SwarmParams;
 use crate::robot::{
@@ -40,14 +40,19 @@ pub struct World {
     controller: ControllerKind,
     arena: Arena,
     seed: u64,
-    physics: Physics,
+    physics: Bodies,
     pheromone: PheromoneGrid,
     brains: Vec<Box<dyn Brain>>,
     robots: Vec<RobotView>,
     radio: Radio,
     inboxes: Vec<Vec<Received>>,
     odometry: Vec<[f64; 2]>,
+    /// This step's IR readings, robot after robot, as sensed before anyone acts.
     ir: Vec<Option<f64>>,
+    /// This step's (front, rear) dock sensing, before anyone acts.
+    docked: Vec<(bool, bool)>,
+    /// This step's decisions, kept to reuse the buffer.
+    acts: Vec<Actuation>,
     steps: u64,
     docking_events: usize,
     metrics: Metrics,
@@ -81,7 +86,7 @@ impl World {
             rule.unwrap_or_else(|| Rule::Algorithm1(Algorithm1::from_spec(&scenario.hormone)));
         let arena = Arena::new(&scenario);
         let starts = start_poses(&scenario, seed);
-        let physics = Physics::new(&scenario, &arena, &starts);
+        let physics = Bodies::new(&scenario, &arena, &starts);
         let pheromone = PheromoneGrid::new(&scenario.pheromone, &arena, scenario.wall_clearance());
         let n = starts.len();
         // The assemble controller's fixed rule: the robot nearest the middle of the
@@ -116,7 +121,9 @@ impl World {
         let metrics = Metrics::new(&arena, scenario.checkpoints.radius, n);
         let radio = Radio::new(&scenario.radio, seed::derive(seed, seed::stream::RADIO));
         let mut world = Self {
-            ir: vec![None; scenario.robot.ir_angles_deg.len()],
+            ir: vec![None; n * scenario.robot.ir_angles_deg.len()],
+            docked: vec![(false, false); n],
+            acts: Vec::with_capacity(n),
             radio,
             controller,
             inboxes: vec![Vec::new(); n],
@@ -181,35 +188,54 @@ impl World {
         &self.metrics
     }
 
-    /// Advances the trial by one control step: last step's messages arrive, every
-    /// brain senses and acts, connectors catch or release, the bodies move, the
+    /// Advances the trial by one control step, in phases over the whole swarm so
+    /// that no robot's perception depends on its index: last step's messages
+    /// arrive, every robot senses, every brain decides, every actuation is carried
+    /// out (connectors catch or release in index order), the bodies move, the
     /// robots mark the floor, the medium diffuses and evaporates, and the observers
     /// look.
     pub fn step(&mut self) {
         let time = self.time();
+        let n = self.brains.len();
         let positions: Vec<[f64; 3]> = self.robots.iter().map(|r| r.pose.position).collect();
         self.radio.deliver(&positions, &mut self.inboxes);
-        for i in 0..self.brains.len() {
-            self.physics.ir(i, &mut self.ir);
+        // Sense all.
+        let rays = self.scenario.robot.ir_angles_deg.len();
+        for i in 0..n {
+            self.physics.ir(i, &mut self.ir[i * rays..(i + 1) * rays]);
+            self.docked[i] = (
+                self.physics.front_partner(i).is_some(),
+                self.physics.rear_partner(i).is_some(),
+            );
+        }
+        // Decide all.
+        let mut acts = std::mem::take(&mut self.acts);
+        acts.clear();
+        for i in 0..n {
             let pose = self.robots[i].pose;
             let perception = Perception {
                 me: i,
                 time,
-                ir: &self.ir,
+                ir: &self.ir[i * rays..(i + 1) * rays],
                 heading: pose.heading,
                 pheromone: self.pheromone.sample(pose.position[0], pose.position[1]),
                 odometry: self.odometry[i],
-                front_docked: self.physics.front_partner(i).is_some(),
-                rear_docked: self.physics.rear_partner(i).is_some(),
+                front_docked: self.docked[i].0,
+                rear_docked: self.docked[i].1,
                 inbox: &self.inboxes[i],
             };
-            let act = self.brains[i].step(&perception);
-            self.actuate(i, &act);
+            acts.push(self.brains[i].step(&perception));
         }
+        // Act all.
+        for (i, act) in acts.iter().enumerate() {
+            self.actuate(i, act);
+        }
+        self.acts = acts;
+        // Integrate, then mark the floor and observe.
         self.physics.step();
         self.steps += 1;
         let dt = self.scenario.physics.control_step;
-        for i in 0..self.physics.robot_count() {
+        for i in 0..n {
             let pose = self.physics.pose(i);
             let [x, y, _] = pose.position;
             self.pheromone.deposit_at(x, y);

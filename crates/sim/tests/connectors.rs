@@ -2,18 +2,18 @@
 
 mod common;
 
-use snakeswarm_sim::physics::{Connector, Physics};
+use snakeswarm_sim::engine::{Connector, Engine, Rapier3d};
 use snakeswarm_sim::robot::pitch_target;
 
 use common::{distance, floor, run};
 
 /// Robot 0 faces `heading_a` at (2, 1); robot 1 stands `gap` metres behind 0's
 /// rear connector, facing `heading_b`.
-fn pair(gap: f64, heading_a: f64, heading_b: f64) -> (snakeswarm_sim::Scenario, Physics) {
+fn pair(gap: f64, heading_a: f64, heading_b: f64) -> (snakeswarm_sim::Scenario, Rapier3d) {
     let (s, arena) = floor(4.0, 2.0, vec![]);
     let d = s.robot.diameter + gap;
     let (dx, dy) = (heading_a.cos() * d, heading_a.sin() * d);
-    let p = Physics::new(
+    let p = Rapier3d::new(
         &s,
         &arena,
         &[(2.0, 1.0, heading_a), (2.0 - dx, 1.0 - dy, heading_b)],
@@ -50,7 +50,7 @@ fn a_front_connector_catches_only_a_close_aligned_rear_and_only_when_on() {
     // Nose to nose: two front connectors do not join.
     let (s, arena) = floor(4.0, 2.0, vec![]);
     let d = s.robot.diameter + 0.004;
-    let mut p = Physics::new(
+    let mut p = Rapier3d::new(
         &s,
         &arena,
         &[(2.0, 1.0, std::f64::consts::PI), (2.0 - d, 1.0, 0.0)],

@@ -1,7 +1,7 @@
 //! The differential drive and the IR rays, in physics.
 
 use snakeswarm_sim::arena::Arena;
-use snakeswarm_sim::physics::Physics;
+use snakeswarm_sim::engine::{Engine, Rapier3d};
 use snakeswarm_sim::scenario::{Scenario, WallKind, WallSpec};
 
 mod common;
@@ -10,7 +10,7 @@ fn open_floor(walls: Vec<WallSpec>) -> (Scenario, Arena) {
     common::floor(8.0, 8.0, walls)
 }
 
-fn settle(p: &mut Physics, seconds: f64, s: &Scenario) {
+fn settle(p: &mut Rapier3d, seconds: f64, s: &Scenario) {
     common::run(p, s, seconds)
 }
 
@@ -18,7 +18,7 @@ fn settle(p: &mut Physics, seconds: f64, s: &Scenario) {
 fn equal_wheel_speeds_drive_straight() {
     let (s, arena) = open_floor(vec![]);
     for heading in [0.0_f64, 0.7, -2.0] {
-        let mut p = Physics::new(&s, &arena, &[(4.0, 4.0, heading)]);
+        let mut p = Rapier3d::new(&s, &arena, &[(4.0, 4.0, heading)]);
         settle(&mut p, 0.5, &s);
         let start = p.pose(0);
         p.set_wheel_speeds(0, s.robot.max_speed, s.robot.max_speed);
@@ -44,7 +44,7 @@ fn equal_wheel_speeds_drive_straight() {
 fn opposite_wheel_speeds_turn_on_the_spot() {
     let (s, arena) = open_floor(vec![]);
     let dt = s.physics.control_step;
-    let mut p = Physics::new(&s, &arena, &[(4.0, 4.0, 0.0)]);
+    let mut p = Rapier3d::new(&s, &arena, &[(4.0, 4.0, 0.0)]);
     settle(&mut p, 0.5, &s);
     let start = p.pose(0);
     let v = s.robot.max_speed;
@@ -82,7 +82,7 @@ fn ir_rays_report_the_distance_to_a_wall() {
     let r = s.robot.diameter / 2.0;
     let face = wall_x - 0.05;
     for gap in [0.01, 0.03, 0.05] {
-        let mut p = Physics::new(&s, &arena, &[(face - r - gap, 4.0, 0.0)]);
+        let mut p = Rapier3d::new(&s, &arena, &[(face - r - gap, 4.0, 0.0)]);
         settle(&mut p, 0.3, &s);
         let pose = p.pose(0);
         let gap_now = face - r - pose.position[0];
@@ -105,7 +105,7 @@ fn ir_rays_report_the_distance_to_a_wall() {
         assert!(gap_now > 0.0, "the robot does not touch the wall");
     }
     // Out of range: nothing seen.
-    let mut p = Physics::new(&s, &arena, &[(face - r - 0.2, 4.0, 0.0)]);
+    let mut p = Rapier3d::new(&s, &arena, &[(face - r - 0.2, 4.0, 0.0)]);
     settle(&mut p, 0.1, &s);
     let mut ir = vec![None; s.robot.ir_angles_deg.len()];
     p.ir(0, &mut ir);

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use snakeswarm_sim::Scenario;
 use snakeswarm_sim::arena::{Arena, BoxKind};
-use snakeswarm_sim::physics::Physics;
+use snakeswarm_sim::engine::{Engine, Rapier3d};
 use snakeswarm_sim::scenario::{ControllerKind, WallKind};
 
 #[test]
@@ -23,7 +23,7 @@ fn a_single_robot_driven_at_the_low_wall_never_crosses_it() {
         .clone();
     let (s, arena) = common::floor(low.x + 2.0, 1.0, vec![low.clone()]);
     for (y, heading) in [(0.5, 0.0), (0.3, 0.3), (0.7, -0.3), (0.5, 0.6), (0.2, 0.0)] {
-        let mut p = Physics::new(&s, &arena, &[(low.x - 0.4, y, heading)]);
+        let mut p = Rapier3d::new(&s, &arena, &[(low.x - 0.4, y, heading)]);
         p.set_wheel_speeds(0, s.robot.max_speed, s.robot.max_speed);
         let mut max_x: f64 = 0.0;
         for _ in 0..(30.0 / s.physics.control_step) as usize {

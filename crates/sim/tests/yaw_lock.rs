@@ -5,7 +5,7 @@
 mod common;
 
 use snakeswarm_sim::arena::Arena;
-use snakeswarm_sim::physics::Physics;
+use snakeswarm_sim::engine::{Engine, Rapier3d};
 use snakeswarm_sim::robot::{Actuation, Gait};
 use snakeswarm_sim::scenario::{Scenario, WallKind, WallSpec};
 
@@ -36,7 +36,7 @@ fn crawl(
             (x - back * heading.cos(), y - back * heading.sin(), heading)
         })
         .collect();
-    let mut p = Physics::new(s, arena, &starts);
+    let mut p = Rapier3d::new(s, arena, &starts);
     for k in 1..n {
         p.dock(k, k - 1);
     }

@@ -12,6 +12,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::engine::EngineKind;
 pub use validate::ScenarioError;
 
 /// The default scenario, the paper's 24 m corridor, built into the binary.
@@ -29,6 +30,9 @@ pub struct Scenario {
     pub trial_seconds: f64,
     /// Which brain drives the robots.
     pub controller: ControllerKind,
+    /// Which engine moves the bodies ("3d" unless the file says otherwise).
+    #[serde(default)]
+    pub engine: EngineKind,
     /// Floor, side walls and obstacles.
     pub arena: ArenaSpec,
     /// Where the robots start and how many there are.

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use snakeswarm_sim::arena::Arena;
-use snakeswarm_sim::physics::Physics;
+use snakeswarm_sim::engine::{Engine, Rapier3d};
 use snakeswarm_sim::scenario::{Scenario, WallSpec};
 
 /// The corridor's robots and physics on an open floor of `length` x `width`
@@ -21,7 +21,7 @@ pub fn floor(length: f64, width: f64, walls: Vec<WallSpec>) -> (Scenario, Arena)
 }
 
 /// Steps `p` for `seconds` of simulated time.
-pub fn run(p: &mut Physics, s: &Scenario, seconds: f64) {
+pub fn run(p: &mut Rapier3d, s: &Scenario, seconds: f64) {
     for _ in 0..(seconds / s.physics.control_step).round() as usize {
         p.step();
     }

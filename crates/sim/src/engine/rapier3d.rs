@@ -1,12 +1,10 @@
-//! The rigid-body engine (rapier3d) behind a narrow interface: the arena as fixed
-//! boxes, each robot as a spherical shell with two motorised wheels, IR ray casts,
-//! and poses out. Nothing else in the crate touches rapier, so another engine
-//! could stand behind the same methods.
-//!
-//! World frame: x east, y north, z up, floor at z = 0.
+//! Full rigid-body physics (rapier3d) behind the [`Engine`] interface: the arena
+//! as fixed boxes, each robot as a spherical shell with two motorised wheels, IR
+//! ray casts, and poses out. Nothing else in the crate touches rapier.
 
 use rapier3d::prelude::*;
 
+use super::{Connector, Engine, Pose};
 use crate::arena::Arena;
 use crate::scenario::Scenario;
 
@@ -20,31 +18,6 @@ fn groups(member: Group, filter: Group) -> InteractionGroups {
     InteractionGroups::new(member, filter, InteractionTestMode::And)
 }
 
-/// Where a robot is and how it is oriented, as the world (not the robot) knows it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
-    /// Centre of the shell, metres.
-    pub position: [f64; 3],
-    /// Direction of the robot's forward axis in the floor plane, radians, 0 = east,
-    /// counter-clockwise positive.
-    pub heading: f64,
-    /// Angle between the shell's up axis and the vertical, radians.
-    pub tilt: f64,
-    /// Angle between the shell's lateral (axle) axis and the floor plane, radians:
-    /// the gait pitches modules but never rolls them, so a Snakebot module far
-    /// from 0 here has fallen onto its side.
-    pub roll: f64,
-}
-
-/// Which of a robot's two connectors.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Connector {
-    /// The active connector at the front, on the pitch actuator.
-    Front,
-    /// The passive connector at the back, on the yaw actuator.
-    Rear,
-}
-
 struct RobotBodies {
     shell: RigidBodyHandle,
     motors: [ImpulseJointHandle; 2],
@@ -55,8 +28,8 @@ struct RobotBodies {
     rear: Option<usize>,
 }
 
-/// The physical state of one trial.
-pub struct Physics {
+/// The physical state of one trial in full 3D rigid-body physics.
+pub struct Rapier3d {
     world: PhysicsWorld,
     robots: Vec<RobotBodies>,
     substeps: usize,
@@ -74,7 +47,7 @@ pub struct Physics {
     chain_extra_iterations: usize,
 }
 
-impl Physics {
+impl Rapier3d {
     /// Builds the arena and places one robot at each start pose `(x, y, heading)`.
     pub fn new(scenario: &Scenario, arena: &Arena, starts: &[(f64, f64, f64)]) -> Self {
         let p = &scenario.physics;
@@ -201,35 +174,6 @@ impl Physics {
         }
     }
 
-    /// The number of robots.
-    pub fn robot_count(&self) -> usize {
-        self.robots.len()
-    }
-
-    /// Sets the target rim speeds of robot `i`'s left and right wheels, m/s.
-    pub fn set_wheel_speeds(&mut self, i: usize, left: f64, right: f64) {
-        let robot = &self.robots[i];
-        for (handle, speed) in robot.motors.iter().zip([left, right]) {
-            if let Some(joint) = self.world.impulse_joints.get_mut(*handle, true) {
-                // The wheel turns about the shell's +y (left) axis; positive spin
-                // about it rolls the robot forward.
-                joint.data.set_motor_velocity(
-                    JointAxis::AngX,
-                    speed as f32 / self.wheel_radius,
-                    self.motor_factor,
-                );
-            }
-        }
-    }
-
-    /// Advances the bodies by one control step (all physics sub-steps).
-    pub fn step(&mut self) {
-        for _ in 0..self.substeps {
-            self.damp_pitch();
-            self.world.step();
-        }
-    }
-
     /// Brakes each shell's rotation about its own axle line: the low-slung shell
     /// otherwise rocks like an undamped pendulum after every change of speed, where
     /// a real robot's gearbox and rolling resistance would stop it. Yaw and roll
@@ -247,130 +191,6 @@ impl Physics {
 
     fn shell(&self, i: usize) -> &RigidBody {
         &self.world.bodies[self.robots[i].shell]
-    }
-
-    /// Robot `i`'s pose.
-    pub fn pose(&self, i: usize) -> Pose {
-        let body = self.shell(i);
-        let t = body.translation();
-        let rot = *body.rotation();
-        let forward = rot * Vec3::X;
-        let up = rot * Vec3::Z;
-        let lateral = rot * Vec3::Y;
-        Pose {
-            position: [t.x as f64, t.y as f64, t.z as f64],
-            heading: (forward.y as f64).atan2(forward.x as f64),
-            tilt: (up.z.clamp(-1.0, 1.0) as f64).acos(),
-            roll: (lateral.z.clamp(-1.0, 1.0) as f64).asin(),
-        }
-    }
-
-    /// What robot `i`'s IR rays see: per ray, the distance from the shell's surface
-    /// to the first wall or robot within range, or `None`.
-    ///
-    /// The rays are cast level, at the shell centre's height, along the robot's
-    /// heading: the sensors are taken to sit on a level mount, so the shell's
-    /// pendulum sway does not point them at the floor.
-    pub fn ir(&self, i: usize, out: &mut [Option<f64>]) {
-        let body = self.shell(i);
-        let centre = body.translation();
-        let yaw = Rotation::from_rotation_z(self.pose(i).heading as f32);
-        let filter = QueryFilter::default().exclude_rigid_body(self.robots[i].shell);
-        let query = self.world.query_pipeline_with_filter(filter);
-        for (dir, slot) in self.ir_dirs.iter().zip(out.iter_mut()) {
-            let d = yaw * *dir;
-            let ray = Ray::new(centre + d * self.shell_radius, d);
-            *slot = query
-                .cast_ray(&ray, self.ir_range, true)
-                .map(|(_, toi)| toi as f64);
-        }
-    }
-
-    /// Robot `i`'s measured wheel rim speeds (left, right), m/s: the wheels' spin
-    /// relative to the shell, as encoders would read it.
-    pub fn wheel_speeds(&self, i: usize) -> (f64, f64) {
-        let robot = &self.robots[i];
-        let shell = self.shell(i);
-        let axle = *shell.rotation() * Vec3::Y;
-        let rim = |h: ImpulseJointHandle| {
-            let wheel = self.world.impulse_joints.get(h).map(|j| j.body2());
-            wheel.map_or(0.0, |w| {
-                let spin = (self.world.bodies[w].angvel() - shell.angvel()).dot(axle);
-                (spin * self.wheel_radius) as f64
-            })
-        };
-        (rim(robot.motors[0]), rim(robot.motors[1]))
-    }
-
-    /// The robot whose rear connector robot `i`'s front connector holds.
-    pub fn front_partner(&self, i: usize) -> Option<usize> {
-        self.robots[i].front.map(|(a, _)| a)
-    }
-
-    /// How far robot `b`'s dock has turned about the yaw axis, which the paper keeps
-    /// locked (§3.2): the angle, in radians, between `b`'s forward axis and the plane
-    /// in which the pitch hinge lets it swing, as seen from the robot whose rear `b`
-    /// holds. 0 for a perfect lock, whatever the pitch; `None` when `b` holds no dock.
-    pub fn dock_yaw(&self, b: usize) -> Option<f64> {
-        let (a, _) = self.robots[b].front?;
-        let forward_b = *self.shell(b).rotation() * Vec3::X;
-        let seen_from_a = self.shell(a).rotation().inverse() * forward_b;
-        Some((seen_from_a.y as f64).clamp(-1.0, 1.0).asin())
-    }
-
-    /// The robot whose front connector holds robot `i`'s rear connector.
-    pub fn rear_partner(&self, i: usize) -> Option<usize> {
-        self.robots[i].rear
-    }
-
-    /// Switches robot `b`'s front electromagnet. On and free, it catches the first
-    /// robot whose free rear connector is within the capture distance and which
-    /// faces within the capture angle of `b`, and returns that robot; off, it
-    /// releases whatever it holds.
-    pub fn set_front_connector(&mut self, b: usize, on: bool) -> Option<usize> {
-        if !on {
-            self.undock(b);
-            return None;
-        }
-        if self.robots[b].front.is_some() {
-            return None;
-        }
-        let front = self.connector_point(b, Connector::Front);
-        let forward_b = *self.shell(b).rotation() * Vec3::X;
-        let a = (0..self.robots.len()).find(|&a| {
-            a != b
-                && self.robots[a].rear.is_none()
-                && self.connector_point(a, Connector::Rear).distance(front) <= self.capture_distance
-                && (*self.shell(a).rotation() * Vec3::X).dot(forward_b) >= self.capture_cos
-        })?;
-        self.dock(b, a);
-        Some(a)
-    }
-
-    /// Joins robot `b`'s front connector to robot `a`'s rear connector wherever the
-    /// two are, as the electromagnet does once it has caught: a hinge about `b`'s
-    /// lateral axis through the two connector points, driven by `b`'s pitch
-    /// actuator. `a`'s rear (yaw) actuator is held at its straight position, as
-    /// the paper's horizontal actuators are "locked at their initial perpendicular
-    /// position"; the lock also pulls a docker that caught slightly askew into line.
-    ///
-    /// One free axis per joint: rapier measures the angle of a motor exactly only
-    /// when it is the joint's one free rotation.
-    pub fn dock(&mut self, b: usize, a: usize) {
-        let (stiffness, damping) = self.actuator_motor;
-        let joint = RevoluteJointBuilder::new(Vec3::Y)
-            .local_anchor1(self.connectors[Connector::Rear as usize])
-            .local_anchor2(self.connectors[Connector::Front as usize])
-            .contacts_enabled(false)
-            .motor_position(0.0, stiffness, damping)
-            .motor_max_force(self.actuator_max_torque);
-        let handle =
-            self.world
-                .insert_impulse_joint(self.robots[a].shell, self.robots[b].shell, joint);
-        self.robots[b].front = Some((a, handle));
-        self.robots[a].rear = Some(b);
-        self.update_chain_solver(a);
-        self.update_chain_solver(b);
     }
 
     /// A chain of docked modules needs more solver iterations than free robots: with
@@ -396,9 +216,146 @@ impl Physics {
         }
     }
 
-    /// Sets the target of robot `b`'s pitch actuator (positive nose-up), which acts
-    /// on the dock its front connector holds, if any.
-    pub fn set_pitch(&mut self, b: usize, pitch: f64) {
+    fn connector_point(&self, i: usize, which: Connector) -> Vec3 {
+        self.shell(i)
+            .position()
+            .transform_point(self.connectors[which as usize])
+    }
+}
+
+impl Engine for Rapier3d {
+    fn robot_count(&self) -> usize {
+        self.robots.len()
+    }
+
+    fn set_wheel_speeds(&mut self, i: usize, left: f64, right: f64) {
+        let robot = &self.robots[i];
+        for (handle, speed) in robot.motors.iter().zip([left, right]) {
+            if let Some(joint) = self.world.impulse_joints.get_mut(*handle, true) {
+                // The wheel turns about the shell's +y (left) axis; positive spin
+                // about it rolls the robot forward.
+                joint.data.set_motor_velocity(
+                    JointAxis::AngX,
+                    speed as f32 / self.wheel_radius,
+                    self.motor_factor,
+                );
+            }
+        }
+    }
+
+    // All physics sub-steps of one control step.
+    fn step(&mut self) {
+        for _ in 0..self.substeps {
+            self.damp_pitch();
+            self.world.step();
+        }
+    }
+
+    fn pose(&self, i: usize) -> Pose {
+        let body = self.shell(i);
+        let t = body.translation();
+        let rot = *body.rotation();
+        let forward = rot * Vec3::X;
+        let up = rot * Vec3::Z;
+        let lateral = rot * Vec3::Y;
+        Pose {
+            position: [t.x as f64, t.y as f64, t.z as f64],
+            heading: (forward.y as f64).atan2(forward.x as f64),
+            tilt: (up.z.clamp(-1.0, 1.0) as f64).acos(),
+            roll: (lateral.z.clamp(-1.0, 1.0) as f64).asin(),
+        }
+    }
+
+    // The rays are cast level, at the shell centre's height, along the robot's
+    // heading: the sensors are taken to sit on a level mount, so the shell's
+    // pendulum sway does not point them at the floor.
+    fn ir(&self, i: usize, out: &mut [Option<f64>]) {
+        let body = self.shell(i);
+        let centre = body.translation();
+        let yaw = Rotation::from_rotation_z(self.pose(i).heading as f32);
+        let filter = QueryFilter::default().exclude_rigid_body(self.robots[i].shell);
+        let query = self.world.query_pipeline_with_filter(filter);
+        for (dir, slot) in self.ir_dirs.iter().zip(out.iter_mut()) {
+            let d = yaw * *dir;
+            let ray = Ray::new(centre + d * self.shell_radius, d);
+            *slot = query
+                .cast_ray(&ray, self.ir_range, true)
+                .map(|(_, toi)| toi as f64);
+        }
+    }
+
+    // The wheels' spin relative to the shell.
+    fn wheel_speeds(&self, i: usize) -> (f64, f64) {
+        let robot = &self.robots[i];
+        let shell = self.shell(i);
+        let axle = *shell.rotation() * Vec3::Y;
+        let rim = |h: ImpulseJointHandle| {
+            let wheel = self.world.impulse_joints.get(h).map(|j| j.body2());
+            wheel.map_or(0.0, |w| {
+                let spin = (self.world.bodies[w].angvel() - shell.angvel()).dot(axle);
+                (spin * self.wheel_radius) as f64
+            })
+        };
+        (rim(robot.motors[0]), rim(robot.motors[1]))
+    }
+
+    fn front_partner(&self, i: usize) -> Option<usize> {
+        self.robots[i].front.map(|(a, _)| a)
+    }
+
+    fn dock_yaw(&self, b: usize) -> Option<f64> {
+        let (a, _) = self.robots[b].front?;
+        let forward_b = *self.shell(b).rotation() * Vec3::X;
+        let seen_from_a = self.shell(a).rotation().inverse() * forward_b;
+        Some((seen_from_a.y as f64).clamp(-1.0, 1.0).asin())
+    }
+
+    fn rear_partner(&self, i: usize) -> Option<usize> {
+        self.robots[i].rear
+    }
+
+    fn set_front_connector(&mut self, b: usize, on: bool) -> Option<usize> {
+        if !on {
+            self.undock(b);
+            return None;
+        }
+        if self.robots[b].front.is_some() {
+            return None;
+        }
+        let front = self.connector_point(b, Connector::Front);
+        let forward_b = *self.shell(b).rotation() * Vec3::X;
+        let a = (0..self.robots.len()).find(|&a| {
+            a != b
+                && self.robots[a].rear.is_none()
+                && self.connector_point(a, Connector::Rear).distance(front) <= self.capture_distance
+                && (*self.shell(a).rotation() * Vec3::X).dot(forward_b) >= self.capture_cos
+        })?;
+        self.dock(b, a);
+        Some(a)
+    }
+
+    // A hinge about `b`'s lateral axis through the two connector points, driven
+    // by `b`'s pitch actuator; the locked yaw also pulls a docker that caught
+    // slightly askew into line. One free axis per joint: rapier measures the
+    // angle of a motor exactly only when it is the joint's one free rotation.
+    fn dock(&mut self, b: usize, a: usize) {
+        let (stiffness, damping) = self.actuator_motor;
+        let joint = RevoluteJointBuilder::new(Vec3::Y)
+            .local_anchor1(self.connectors[Connector::Rear as usize])
+            .local_anchor2(self.connectors[Connector::Front as usize])
+            .contacts_enabled(false)
+            .motor_position(0.0, stiffness, damping)
+            .motor_max_force(self.actuator_max_torque);
+        let handle =
+            self.world
+                .insert_impulse_joint(self.robots[a].shell, self.robots[b].shell, joint);
+        self.robots[b].front = Some((a, handle));
+        self.robots[a].rear = Some(b);
+        self.update_chain_solver(a);
+        self.update_chain_solver(b);
+    }
+
+    fn set_pitch(&mut self, b: usize, pitch: f64) {
         let Some((_, handle)) = self.robots[b].front else {
             return;
         };
@@ -411,14 +368,7 @@ impl Physics {
         }
     }
 
-    fn connector_point(&self, i: usize, which: Connector) -> Vec3 {
-        self.shell(i)
-            .position()
-            .transform_point(self.connectors[which as usize])
-    }
-
-    /// World position of one of robot `i`'s connectors.
-    pub fn connector(&self, i: usize, which: Connector) -> [f64; 3] {
+    fn connector(&self, i: usize, which: Connector) -> [f64; 3] {
         let p = self.connector_point(i, which);
         [p.x as f64, p.y as f64, p.z as f64]
     }
