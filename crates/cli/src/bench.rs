@@ -7,8 +7,9 @@ use anyhow::{Result, bail};
 use clap::Args;
 use snakeswarm_sim::World;
 use snakeswarm_sim::scenario::ControllerKind;
+use snakeswarm_sim::scenario::EngineKind;
 
-use crate::output::load_scenario;
+use crate::output::load_scenario_on;
 
 /// Arguments of `snakeswarm bench`.
 #[derive(Args)]
@@ -16,6 +17,10 @@ pub struct BenchArgs {
     /// A built-in scenario's name or a scenario file.
     #[arg(long, default_value = "corridor")]
     scenario: String,
+    /// The engine: 3d (rigid-body physics) or flat (discs, calibrated from 3D);
+    /// default: the scenario's.
+    #[arg(long)]
+    engine: Option<EngineKind>,
     /// The robots' controller (default: the scenario's).
     #[arg(long)]
     controller: Option<ControllerKind>,
@@ -32,7 +37,7 @@ pub struct BenchArgs {
 
 /// Runs `snakeswarm bench`: whole trials on one thread, timed end to end.
 pub fn bench(args: BenchArgs) -> Result<()> {
-    let mut scenario = load_scenario(&args.scenario)?;
+    let mut scenario = load_scenario_on(&args.scenario, args.engine)?;
     if let Some(c) = args.controller {
         scenario.controller = c;
     }

@@ -7,8 +7,9 @@ use anyhow::{Result, bail};
 use clap::Args;
 use serde::Serialize;
 use snakeswarm_sim::climb::climb;
+use snakeswarm_sim::scenario::EngineKind;
 
-use crate::output::{load_scenario, run_trials};
+use crate::output::{load_scenario_on, run_trials};
 
 /// Arguments of `snakeswarm climb`.
 #[derive(Args)]
@@ -16,6 +17,10 @@ pub struct ClimbArgs {
     /// A built-in scenario's name or a scenario file (robot, physics and gait are taken from it).
     #[arg(long, default_value = "corridor")]
     scenario: String,
+    /// The engine: 3d (rigid-body physics) or flat (discs, calibrated from 3D);
+    /// default: the scenario's.
+    #[arg(long)]
+    engine: Option<EngineKind>,
     /// Chain lengths, modules.
     #[arg(long, value_delimiter = ',', default_value = "1,3,5,7,9,11,15")]
     lengths: Vec<usize>,
@@ -50,7 +55,7 @@ struct Cell {
 
 /// Runs `snakeswarm climb`.
 pub fn climb_table(args: ClimbArgs) -> Result<()> {
-    let scenario = Arc::new(load_scenario(&args.scenario)?);
+    let scenario = Arc::new(load_scenario_on(&args.scenario, args.engine)?);
     if args.lengths.is_empty() || args.lengths.contains(&0) {
         bail!("--lengths needs chain lengths of at least 1 module");
     }

@@ -8,10 +8,11 @@ use clap::Args;
 use serde::Serialize;
 use snakeswarm_sim::robot::{GenomeRule, Rule};
 use snakeswarm_sim::scenario::ControllerKind;
+use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Outcome, World};
 
 use crate::experiment::Figures;
-use crate::output::{load_scenario, run_trials};
+use crate::output::{load_scenario_on, run_trials};
 
 /// Arguments of `snakeswarm evaluate`.
 #[derive(Args)]
@@ -21,6 +22,10 @@ pub struct EvaluateArgs {
     /// A built-in scenario's name or a scenario file.
     #[arg(long, default_value = "corridor")]
     scenario: String,
+    /// The engine: 3d (rigid-body physics) or flat (discs, calibrated from 3D);
+    /// default: the scenario's.
+    #[arg(long)]
+    engine: Option<EngineKind>,
     /// Seeds to run: `first_seed`, `first_seed + 1`, ...
     #[arg(long, default_value_t = 20)]
     seeds: u64,
@@ -53,7 +58,7 @@ struct Report {
 
 /// Runs `snakeswarm evaluate`.
 pub fn evaluate(a: EvaluateArgs) -> Result<()> {
-    let scenario = Arc::new(load_scenario(&a.scenario)?);
+    let scenario = Arc::new(load_scenario_on(&a.scenario, a.engine)?);
     let rule = Rule::Custom(Arc::new(GenomeRule::from_file(&a.genome)?));
     let seconds = a.seconds.unwrap_or(scenario.trial_seconds);
     if a.seeds == 0 || !(seconds.is_finite() && seconds > 0.0) {

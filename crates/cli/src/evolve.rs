@@ -12,9 +12,10 @@ use snakeswarm_gp::evolve::CHECKPOINT_FILE;
 use snakeswarm_gp::{Config, Evaluation, Genome, ParallelEvaluator, PrimitiveSet, Progress, Run};
 use snakeswarm_sim::robot::Rule;
 use snakeswarm_sim::robot::evolved::{self, GenomeRule, SINGLE_TREE, STATE_TREES};
+use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Scenario, World};
 
-use crate::output::{ensure_dir, load_scenario, progress_bar, write_atomic};
+use crate::output::{ensure_dir, load_scenario_on, progress_bar, write_atomic};
 
 /// How many trees a genome has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
@@ -52,6 +53,10 @@ pub struct Settings {
     /// A built-in scenario's name or a scenario file.
     #[arg(long, default_value = "corridor")]
     scenario: String,
+    /// The engine: 3d (rigid-body physics) or flat (discs, calibrated from 3D);
+    /// default: the scenario's.
+    #[arg(long)]
+    engine: Option<EngineKind>,
     /// Individuals per generation (Table 3: 200).
     #[arg(long, default_value_t = 200)]
     population: usize,
@@ -242,7 +247,7 @@ pub fn refuse_or_clear(dir: &Path, force: bool) -> Result<()> {
 }
 
 fn start(dir: &Path, a: &Settings, threads: usize) -> Result<(Run, RunFile, Scenario)> {
-    let mut scenario = load_scenario(&a.scenario)?;
+    let mut scenario = load_scenario_on(&a.scenario, a.engine)?;
     let trial_seconds = a.trial_seconds.unwrap_or(scenario.trial_seconds);
     if !(trial_seconds.is_finite() && trial_seconds > 0.0) {
         bail!("--trial-seconds must be positive");

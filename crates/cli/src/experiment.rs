@@ -6,9 +6,10 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 use snakeswarm_sim::scenario::ControllerKind;
+use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Outcome, World};
 
-use crate::output::{load_scenario, run_trials};
+use crate::output::{load_scenario_on, run_trials};
 
 /// `snakeswarm experiment` subcommands.
 #[derive(Subcommand)]
@@ -66,6 +67,10 @@ pub struct HeadsArgs {
     /// A built-in scenario's name or a scenario file.
     #[arg(long, default_value = "corridor")]
     scenario: String,
+    /// The engine: 3d (rigid-body physics) or flat (discs, calibrated from 3D);
+    /// default: the scenario's.
+    #[arg(long)]
+    engine: Option<EngineKind>,
     /// NHEADMODULES values to compare.
     #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
     heads: Vec<usize>,
@@ -311,7 +316,7 @@ fn evolve_runs(a: EvolveRunsArgs) -> Result<()> {
 }
 
 fn heads(a: HeadsArgs) -> Result<()> {
-    let mut base = load_scenario(&a.scenario)?;
+    let mut base = load_scenario_on(&a.scenario, a.engine)?;
     base.controller = ControllerKind::Hormone;
     let seconds = a.seconds.unwrap_or(base.trial_seconds);
     if a.heads.is_empty() || a.heads.contains(&0) {

@@ -8,11 +8,21 @@ use std::time::Duration;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use snakeswarm_sim::Scenario;
+use snakeswarm_sim::scenario::EngineKind;
 
 /// A built-in scenario by name, or a scenario file.
 pub fn load_scenario(name_or_path: &str) -> Result<Scenario> {
     // The error already names the file, the key and the reason.
     Ok(Scenario::load(name_or_path)?)
+}
+
+/// [`load_scenario`], on `engine` where one is given.
+pub fn load_scenario_on(name_or_path: &str, engine: Option<EngineKind>) -> Result<Scenario> {
+    let mut scenario = load_scenario(name_or_path)?;
+    if let Some(engine) = engine {
+        scenario.engine = engine;
+    }
+    Ok(scenario)
 }
 
 /// A progress bar over `total` units on standard error, drawn only when standard

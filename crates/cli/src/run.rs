@@ -9,9 +9,10 @@ use clap::Args;
 use serde::Serialize;
 use snakeswarm_sim::robot::{GenomeRule, Rule};
 use snakeswarm_sim::scenario::ControllerKind;
+use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Outcome, World};
 
-use crate::output::{ensure_dir, load_scenario, progress_bar, write_atomic};
+use crate::output::{ensure_dir, load_scenario_on, progress_bar, write_atomic};
 
 /// Arguments of `snakeswarm run`.
 #[derive(Args)]
@@ -19,6 +20,10 @@ pub struct RunArgs {
     /// A built-in scenario's name or a scenario file.
     #[arg(long, default_value = "corridor")]
     scenario: String,
+    /// The engine: 3d (rigid-body physics) or flat (discs, calibrated from 3D);
+    /// default: the scenario's.
+    #[arg(long)]
+    engine: Option<EngineKind>,
     /// Seed of the trial (default: the scenario's).
     #[arg(long)]
     seed: Option<u64>,
@@ -81,7 +86,7 @@ struct Summary {
 
 /// Runs `snakeswarm run`.
 pub fn run(args: RunArgs) -> Result<()> {
-    let mut scenario = load_scenario(&args.scenario)?;
+    let mut scenario = load_scenario_on(&args.scenario, args.engine)?;
     let rule = match &args.controller {
         Some(c) => match controller(c)? {
             Controller::Kind(kind) => {

@@ -118,8 +118,15 @@ fn bad_input_is_refused_with_a_clear_message_and_a_failing_exit() {
     let text = String::from_utf8(text)
         .unwrap()
         .replacen("substeps = 1", "substeps = 0", 1);
+    let unknown_table = dir.join("unknown_table.toml");
+    let with_table = text.replacen("substeps = 0", "substeps = 1", 1).replacen(
+        "engine = \"3d\"",
+        "engine = \"3d\"\nflat_calibration = \"nope.toml\"",
+        1,
+    );
+    std::fs::write(&unknown_table, with_table).unwrap();
     std::fs::write(&bad, text).unwrap();
-    let cases: [(Vec<&str>, &[&str]); 5] = [
+    let cases: [(Vec<&str>, &[&str]); 7] = [
         (
             vec!["run", "--scenario", bad.to_str().unwrap()],
             &["bad.toml", "physics.substeps", "at least 1"],
@@ -130,6 +137,11 @@ fn bad_input_is_refused_with_a_clear_message_and_a_failing_exit() {
         ),
         (vec!["run", "--seconds=-5"], &["--seconds", "positive"]),
         (vec!["run", "--controller", "telepathy"], &["telepathy"]),
+        (vec!["run", "--engine", "warp"], &["warp", "3d, flat"]),
+        (
+            vec!["run", "--scenario", unknown_table.to_str().unwrap()],
+            &["nope.toml", "flat_calibration"],
+        ),
         (
             vec!["run", "--snapshots", "5", "--seconds", "10"],
             &["--out"],
@@ -454,4 +466,56 @@ fn experiment_heads_runs_the_seeds_from_first_seed_and_reports_the_fidelity_figu
     };
     let expected = (fitness("7") + fitness("8")) / 2.0;
     assert_eq!(row["median_fitness"].as_f64().unwrap(), expected);
+}
+
+#[test]
+fn calibrate_flat_writes_a_table_that_a_flat_run_uses() {
+    let dir = temp_dir("flat");
+    let table = dir.join("table.toml");
+    let o = snakeswarm(&[
+        "calibrate",
+        "flat",
+        "--lengths",
+        "9",
+        "--heights",
+        "4",
+        "--seeds",
+        "1",
+        "--seconds",
+        "40",
+        "--out",
+        table.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let written = std::fs::read_to_string(&table).unwrap();
+    assert!(
+        written.contains("speed") && written.contains("[[climb]]"),
+        "{written}"
+    );
+    // A scenario beside the table that names it and runs on the flat engine.
+    let shown = String::from_utf8(snakeswarm(&["scenario", "show"]).stdout).unwrap();
+    let scenario = dir.join("flat.toml");
+    std::fs::write(
+        &scenario,
+        shown.replacen(
+            "engine = \"3d\"",
+            "engine = \"flat\"\nflat_calibration = \"table.toml\"",
+            1,
+        ),
+    )
+    .unwrap();
+    let o = snakeswarm(&[
+        "run",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--seconds",
+        "60",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        summary["checkpoints_visited"].as_u64().unwrap() > 10,
+        "{summary}"
+    );
 }

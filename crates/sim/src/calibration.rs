@@ -1,13 +1,17 @@
 //! Measurements that settle the numbers the paper leaves open.
 //!
-//! [`pheromone_levels`] checks the pheromone tuning against §5: "600 ... is the
-//! commonly encountered minimum pheromone concentration surrounding a robot in an
-//! already explored area", and a smaller value means ground only partly explored.
+//! - [`pheromone_levels`] checks the pheromone tuning against §5: "600 ... is the
+//!   commonly encountered minimum pheromone concentration surrounding a robot in
+//!   an already explored area", and a smaller value means ground only partly
+//!   explored.
+//! - [`flat_calibration`] turns 3D climbing trials into the flat engine's table.
 
 use std::sync::Arc;
 
 use serde::Serialize;
 
+use crate::climb::{ClimbOutcome, distance_to_cross};
+use crate::engine::{ClimbRow, FlatCalibration};
 use crate::scenario::ControllerKind;
 use crate::{Scenario, World};
 
@@ -98,4 +102,51 @@ pub fn pheromone_levels(scenario: &Arc<Scenario>, seeds: &[u64], seconds: f64) -
         explored_after_s,
         frontier_within_s,
     }
+}
+
+/// The flat engine's table from 3D trials of [`crate::climb::climb`]: `speeds`
+/// holds each chain length's trials on flat floor, `climbs` each length and wall
+/// height's (metres) trials against the wall. A length's speed is the median
+/// over its trials. A cell's hold is the median time its crossing trials took,
+/// less the time the chain needs to crawl that far at its speed; a cell where
+/// most trials never crossed cannot be climbed.
+pub fn flat_calibration(
+    base: &Scenario,
+    speeds: &[(usize, Vec<ClimbOutcome>)],
+    climbs: &[(usize, f64, Vec<ClimbOutcome>)],
+) -> FlatCalibration {
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let speed: Vec<(usize, f64)> = speeds
+        .iter()
+        .filter(|(_, trials)| !trials.is_empty())
+        .map(|(modules, trials)| {
+            let v = median(trials.iter().map(|t| t.speed).collect());
+            // Four decimals (0.1 mm/s) and tenths of seconds keep the file readable.
+            (*modules, (v.max(0.0) * 1e4).round() / 1e4)
+        })
+        .collect();
+    let table = FlatCalibration {
+        speed,
+        climb: Vec::new(),
+    };
+    let climb = climbs
+        .iter()
+        .map(|(modules, height, trials)| {
+            let times: Vec<f64> = trials.iter().filter_map(|t| t.crossed_at_s).collect();
+            let v = table.speed(*modules);
+            let hold_s = (2 * times.len() > trials.len() && v > 0.0).then(|| {
+                let crawl = distance_to_cross(base, *modules) / v;
+                ((median(times) - crawl).max(0.0) * 10.0).round() / 10.0
+            });
+            ClimbRow {
+                modules: *modules,
+                height: *height,
+                hold_s,
+            }
+        })
+        .collect();
+    FlatCalibration { climb, ..table }
 }

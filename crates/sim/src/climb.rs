@@ -15,6 +15,7 @@ use crate::seed;
 /// Where the chain's head starts, and how far before the wall's west face.
 const HEAD_X: f64 = 2.0;
 const GAP_TO_WALL: f64 = 1.0;
+const WALL_THICKNESS: f64 = 0.05;
 
 /// One climbing trial.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -29,6 +30,13 @@ pub struct ClimbOutcome {
     pub speed: f64,
 }
 
+/// How far the last module of a chain of `length` travels in [`climb`] before
+/// its centre is past the wall's east face, metres.
+pub fn distance_to_cross(base: &Scenario, length: usize) -> f64 {
+    let d = base.robot.diameter;
+    GAP_TO_WALL + d / 2.0 + WALL_THICKNESS + (length as f64 - 1.0) * d
+}
+
 /// A straight corridor 1 m wide with one low wall of `height` metres (none when
 /// `height` is 0), for a chain of `length` modules starting 1 m before it.
 pub fn climbing_scenario(base: &Scenario, length: usize, height: f64) -> Scenario {
@@ -38,8 +46,8 @@ pub fn climbing_scenario(base: &Scenario, length: usize, height: f64) -> Scenari
     s.arena.walls = if height > 0.0 {
         vec![WallSpec {
             kind: WallKind::Low,
-            x: wall_x + 0.025,
-            thickness: 0.05,
+            x: wall_x + WALL_THICKNESS / 2.0,
+            thickness: WALL_THICKNESS,
             height,
             span: None,
             gaps: vec![],

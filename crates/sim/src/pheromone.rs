@@ -269,9 +269,16 @@ impl PheromoneGrid {
             for c in j * self.nx + lo..=j * self.nx + hi {
                 let mask = self.open[c];
                 let mut inflow = 0.0;
-                for (k, off) in offsets.iter().enumerate() {
-                    if mask & (1 << k) != 0 {
+                if mask == u8::MAX {
+                    // Open all round, as most cells are: no tests, same sum order.
+                    for off in offsets {
                         inflow += v[(c as isize + off) as usize];
+                    }
+                } else {
+                    for (k, off) in offsets.iter().enumerate() {
+                        if mask & (1 << k) != 0 {
+                            inflow += v[(c as isize + off) as usize];
+                        }
                     }
                 }
                 let kept = v[c] * (1.0 - share * mask.count_ones() as f32);

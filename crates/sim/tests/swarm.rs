@@ -1,10 +1,10 @@
 //! The swarm in physics, over several seeds: it explores the west end of the
-//! corridor and cannot leave it, single robots wind through the high walls' offset
-//! gaps, and a seed replays bit for bit.
+//! corridor and cannot leave it (in both engines), single robots wind through the
+//! high walls' offset gaps, and a seed replays bit for bit.
 
 use std::sync::Arc;
 
-use snakeswarm_sim::scenario::ControllerKind;
+use snakeswarm_sim::scenario::{ControllerKind, EngineKind};
 use snakeswarm_sim::{Scenario, World};
 
 const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
@@ -12,18 +12,22 @@ const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 mod common;
 
 fn trials(seconds: f64, seeds: &[u64]) -> Vec<World> {
-    common::trials(
-        &Arc::new(Scenario::corridor()),
-        ControllerKind::Swarm,
-        seeds,
-        seconds,
-    )
+    trials_on(EngineKind::ThreeD, seconds, seeds)
+}
+
+fn trials_on(engine: EngineKind, seconds: f64, seeds: &[u64]) -> Vec<World> {
+    let mut scenario = Scenario::corridor();
+    scenario.engine = engine;
+    common::trials(&Arc::new(scenario), ControllerKind::Swarm, seeds, seconds)
 }
 
 #[test]
-fn the_swarm_explores_the_west_end_and_stays_behind_the_low_wall() {
-    for world in trials(300.0, &SEEDS) {
-        let seed = world.seed();
+fn the_swarm_explores_the_west_end_and_stays_behind_the_low_wall_in_both_engines() {
+    let worlds = [EngineKind::ThreeD, EngineKind::Flat]
+        .into_iter()
+        .flat_map(|engine| trials_on(engine, 300.0, &SEEDS));
+    for world in worlds {
+        let seed = format!("{} seed {}", world.scenario().engine, world.seed());
         let outcome = world.outcome();
         let wall = world.arena().low_walls_x[0];
         assert!(

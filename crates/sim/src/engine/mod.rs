@@ -4,12 +4,16 @@
 //! hormone never know which engine runs, as ARGoS keeps its controllers apart
 //! from its physics engines.
 //!
-//! - [`Rapier3d`]: full rigid-body physics (rapier3d), the reference.
+//! - [`Rapier3d`]: full rigid-body physics (rapier3d), the reference;
+//! - [`Flat`]: discs on the floor plane, with a Snakebot's speed and climbing
+//!   from a [`FlatCalibration`] measured in 3D, for evolution at scale.
 //!
 //! World frame: x east, y north, z up, floor at z = 0.
 
+pub mod flat;
 pub mod rapier3d;
 
+pub use flat::{ClimbRow, Flat, FlatCalibration};
 pub use rapier3d::Rapier3d;
 
 use crate::arena::Arena;
@@ -103,6 +107,9 @@ pub enum EngineKind {
     #[default]
     #[serde(rename = "3d")]
     ThreeD,
+    /// Discs on the floor plane, [`Flat`].
+    #[serde(rename = "flat")]
+    Flat,
 }
 
 impl EngineKind {
@@ -110,6 +117,7 @@ impl EngineKind {
     pub fn name(self) -> &'static str {
         match self {
             EngineKind::ThreeD => "3d",
+            EngineKind::Flat => "flat",
         }
     }
 }
@@ -119,7 +127,8 @@ impl std::str::FromStr for EngineKind {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "3d" => Ok(Self::ThreeD),
-            other => Err(format!("unknown engine `{other}` (known: 3d)")),
+            "flat" => Ok(Self::Flat),
+            other => Err(format!("unknown engine `{other}` (known: 3d, flat)")),
         }
     }
 }
@@ -134,7 +143,9 @@ impl std::fmt::Display for EngineKind {
 /// loop dispatches statically.
 pub enum Bodies {
     /// Full rigid-body physics.
-    ThreeD(Rapier3d),
+    ThreeD(Box<Rapier3d>),
+    /// Discs on the floor plane.
+    Flat(Box<Flat>),
 }
 
 impl Bodies {
@@ -142,7 +153,14 @@ impl Bodies {
     /// `(x, y, heading)`.
     pub fn new(scenario: &Scenario, arena: &Arena, starts: &[(f64, f64, f64)]) -> Self {
         match scenario.engine {
-            EngineKind::ThreeD => Bodies::ThreeD(Rapier3d::new(scenario, arena, starts)),
+            EngineKind::ThreeD => Bodies::ThreeD(Box::new(Rapier3d::new(scenario, arena, starts))),
+            EngineKind::Flat => {
+                let calibration = scenario
+                    .flat
+                    .clone()
+                    .unwrap_or_else(FlatCalibration::built_in);
+                Bodies::Flat(Box::new(Flat::new(scenario, arena, starts, calibration)))
+            }
         }
     }
 }
@@ -152,6 +170,7 @@ macro_rules! forward {
     ($self:ident, $e:ident => $call:expr) => {
         match $self {
             Bodies::ThreeD($e) => $call,
+            Bodies::Flat($e) => $call,
         }
     };
 }

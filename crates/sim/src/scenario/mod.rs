@@ -13,6 +13,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use crate::engine::EngineKind;
+use crate::engine::FlatCalibration;
 pub use validate::ScenarioError;
 
 /// The default scenario, the paper's 24 m corridor, built into the binary.
@@ -33,6 +34,14 @@ pub struct Scenario {
     /// Which engine moves the bodies ("3d" unless the file says otherwise).
     #[serde(default)]
     pub engine: EngineKind,
+    /// The flat engine's table from 3D (`snakeswarm calibrate flat` writes it): a
+    /// file, relative to the scenario file; the table built into the binary when
+    /// absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flat_calibration: Option<String>,
+    /// The table `flat_calibration` names, read with the scenario.
+    #[serde(skip)]
+    pub flat: Option<FlatCalibration>,
     /// Floor, side walls and obstacles.
     pub arena: ArenaSpec,
     /// Where the robots start and how many there are.
@@ -406,14 +415,10 @@ impl Scenario {
         }
     }
 
-    /// Parses and validates a scenario; `origin` names the source in errors.
+    /// Parses and validates a scenario; `origin` names the source in errors, and a
+    /// `flat_calibration` file is read relative to the working folder.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        let scenario: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            file: origin.to_owned(),
-            message: e.to_string(),
-        })?;
-        scenario.validate().map_err(|e| e.in_file(origin))?;
-        Ok(scenario)
+        Self::parse(text, origin, Path::new("."))
     }
 
     /// Reads, parses and validates a scenario file.
@@ -423,7 +428,26 @@ impl Scenario {
             file: origin.clone(),
             message: e.to_string(),
         })?;
-        Self::from_toml_str(&text, &origin)
+        let folder = path.parent().unwrap_or(Path::new("."));
+        Self::parse(&text, &origin, folder)
+    }
+
+    fn parse(text: &str, origin: &str, folder: &Path) -> Result<Self, ScenarioError> {
+        let mut scenario: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: origin.to_owned(),
+            message: e.to_string(),
+        })?;
+        scenario.validate().map_err(|e| e.in_file(origin))?;
+        if let Some(name) = &scenario.flat_calibration {
+            let path = folder.join(name);
+            let file = path.display().to_string();
+            let text = std::fs::read_to_string(&path).map_err(|e| ScenarioError::Io {
+                file: file.clone(),
+                message: format!("{e} (named by `flat_calibration` in {origin})"),
+            })?;
+            scenario.flat = Some(FlatCalibration::from_toml_str(&text, &file)?);
+        }
+        Ok(scenario)
     }
 
     /// A built-in name or a file path, as the command line takes them.

@@ -1,0 +1,731 @@
+//! The flat engine: robots as discs on the floor plane, for evolution at scale.
+//!
+//! What it keeps of the 3D engine, and how:
+//! - free robots drive by differential-drive kinematics, and discs never overlap
+//!   each other or a wall (position-based contacts, a few sweeps per step);
+//! - IR rays are 2D casts against discs and against walls taller than the ray;
+//! - docks are rigid links: a chain is one straight body, as the yaw lock keeps
+//!   it in 3D, which turns by its modules' wheels and crawls, while its pitch wave
+//!   runs, at the speed the 3D gait gives a chain of its length;
+//! - a low wall stops single robots and chains too short to climb it; a chain
+//!   that can climb it passes after being held at it for the time the 3D
+//!   climbing table gives for its length and the wall's height.
+//!
+//! The speeds and climbing times are a [`FlatCalibration`], measured in 3D.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Connector, Engine, Pose};
+use crate::arena::{Arena, BoxKind, WallBox};
+use crate::scenario::{Scenario, ScenarioError};
+
+/// At most this many contact sweeps a step; a crowd pressed together settles in
+/// a few.
+const MAX_CONTACT_SWEEPS: usize = 32;
+/// Sweeps stop once no overlap is deeper than this, metres.
+const CONTACT_TOLERANCE: f64 = 1e-4;
+
+/// What the flat engine takes from 3D: a crawling Snakebot's speed by length, and
+/// how long a chain is held at a low wall before it is over, by length and height.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlatCalibration {
+    /// `(modules, m/s)`: a chain's speed on flat floor, ascending in modules.
+    pub speed: Vec<(usize, f64)>,
+    /// One row per measured chain length and wall height.
+    pub climb: Vec<ClimbRow>,
+}
+
+/// One cell of the climbing table as the flat engine uses it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClimbRow {
+    /// Modules in the chain.
+    pub modules: usize,
+    /// Wall height, metres.
+    pub height: f64,
+    /// Seconds the chain is held at the wall before it passes; absent when most
+    /// 3D trials of this cell never crossed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_s: Option<f64>,
+}
+
+/// The table shipped with the project, measured by `snakeswarm calibrate flat` on
+/// the built-in corridor's robots, physics and gait.
+pub const BUILT_IN_TOML: &str = include_str!("../../../../calibration/flat.toml");
+
+impl FlatCalibration {
+    /// The shipped table ([`BUILT_IN_TOML`]).
+    pub fn built_in() -> Self {
+        // Part of the binary and covered by a test: failing here is our bug.
+        Self::from_toml_str(BUILT_IN_TOML, "calibration/flat.toml (built in)")
+            .expect("the built-in flat calibration is valid")
+    }
+
+    /// Parses and checks a table; `origin` names the source in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let table: Self = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: origin.to_owned(),
+            message: e.to_string(),
+        })?;
+        table
+            .validate()
+            .map_err(|(path, reason)| ScenarioError::Invalid {
+                file: origin.to_owned(),
+                path,
+                reason,
+            })?;
+        Ok(table)
+    }
+
+    /// The table as TOML, as `calibrate flat` writes it.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a calibration always serialises")
+    }
+
+    fn validate(&self) -> Result<(), (String, String)> {
+        if self.speed.is_empty() {
+            return Err(("speed".into(), "needs at least one chain length".into()));
+        }
+        for (k, (modules, v)) in self.speed.iter().enumerate() {
+            if *modules == 0 || !(v.is_finite() && *v >= 0.0) {
+                return Err((
+                    format!("speed[{k}]"),
+                    "needs modules >= 1 and a finite speed >= 0 m/s".into(),
+                ));
+            }
+            if k > 0 && self.speed[k - 1].0 >= *modules {
+                return Err((format!("speed[{k}]"), "chain lengths must ascend".into()));
+            }
+        }
+        for (k, row) in self.climb.iter().enumerate() {
+            let hold_ok = row.hold_s.is_none_or(|h| h.is_finite() && h >= 0.0);
+            if row.modules == 0 || !(row.height.is_finite() && row.height > 0.0) || !hold_ok {
+                return Err((
+                    format!("climb[{k}]"),
+                    "needs modules >= 1, a height > 0 m and a hold of 0 s or more".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A chain's crawling speed: the nearest measured length at or below `modules`
+    /// (chains longer than any measured take the longest's), 0 below the shortest.
+    pub fn speed(&self, modules: usize) -> f64 {
+        self.speed
+            .iter()
+            .rfind(|(m, _)| *m <= modules)
+            .map_or(0.0, |(_, v)| *v)
+    }
+
+    /// How long a chain of `modules` is held at a wall of `height` metres: from the
+    /// longest measured length at or below `modules` and the lowest measured height
+    /// at or above `height`, so that an unmeasured cell is judged conservatively.
+    /// `None`: it cannot climb.
+    pub fn hold(&self, modules: usize, height: f64) -> Option<f64> {
+        let cell = self
+            .climb
+            .iter()
+            .filter(|r| r.modules <= modules && r.height >= height - 1e-9)
+            .max_by(|a, b| {
+                a.modules
+                    .cmp(&b.modules)
+                    .then(b.height.total_cmp(&a.height))
+            })?;
+        cell.hold_s
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Disc {
+    x: f64,
+    y: f64,
+    heading: f64,
+    /// Commanded rim speeds, m/s.
+    left: f64,
+    right: f64,
+    /// Rim speeds that the disc's actual motion in the last step implies, as
+    /// encoders on wheels that do not slip would read them: a robot pushing
+    /// against a wall reads 0, so its odometry does not run away.
+    measured: (f64, f64),
+    /// The pitch target now and one step ago: a chain whose targets change is
+    /// running its gait.
+    pitch: f64,
+    last_pitch: f64,
+    front: Option<usize>,
+    rear: Option<usize>,
+    /// The low wall (index into the walls) this module is being carried over, and
+    /// whether eastward (it started west of the wall's middle).
+    passing: Option<(usize, bool)>,
+}
+
+/// A chain held at a low wall: since when, and by which wall.
+#[derive(Clone, Copy, Debug)]
+struct Hold {
+    head: usize,
+    wall: usize,
+    since: f64,
+}
+
+/// The flat state of one trial.
+pub struct Flat {
+    discs: Vec<Disc>,
+    walls: Vec<WallBox>,
+    radius: f64,
+    track: f64,
+    dt: f64,
+    time: f64,
+    ir_angles: Vec<f64>,
+    ir_range: f64,
+    capture_distance: f64,
+    capture_cos: f64,
+    calibration: FlatCalibration,
+    holds: Vec<Hold>,
+    /// The discs binned as they stand after the last step, for the rays.
+    grid: Grid,
+}
+
+impl Flat {
+    /// Builds the arena's walls and places one disc at each start pose
+    /// `(x, y, heading)`, with the scenario's calibration.
+    pub fn new(
+        scenario: &Scenario,
+        arena: &Arena,
+        starts: &[(f64, f64, f64)],
+        calibration: FlatCalibration,
+    ) -> Self {
+        let r = &scenario.robot;
+        let mut flat = Self {
+            discs: starts
+                .iter()
+                .map(|&(x, y, heading)| Disc {
+                    x,
+                    y,
+                    heading,
+                    left: 0.0,
+                    right: 0.0,
+                    measured: (0.0, 0.0),
+                    pitch: 0.0,
+                    last_pitch: 0.0,
+                    front: None,
+                    rear: None,
+                    passing: None,
+                })
+                .collect(),
+            walls: arena.walls.clone(),
+            radius: r.diameter / 2.0,
+            track: r.wheel_track,
+            dt: scenario.physics.control_step,
+            time: 0.0,
+            ir_angles: r.ir_angles_deg.iter().map(|a| a.to_radians()).collect(),
+            ir_range: r.ir_range,
+            capture_distance: scenario.docking.capture_distance,
+            capture_cos: scenario.docking.capture_angle_deg.to_radians().cos(),
+            calibration,
+            holds: Vec::new(),
+            grid: Grid::default(),
+        };
+        let margin = 1.0;
+        flat.grid = Grid::new(
+            flat.radius * 2.0,
+            (-margin, arena.length + margin),
+            (-margin, arena.width + margin),
+        );
+        flat.grid.rebuild(&flat.discs);
+        flat
+    }
+
+    fn dir(&self, i: usize) -> [f64; 2] {
+        let h = self.discs[i].heading;
+        [h.cos(), h.sin()]
+    }
+
+    /// The modules of the chain headed by `head`, head first.
+    fn chain_from(&self, head: usize) -> Vec<usize> {
+        let mut chain = vec![head];
+        while let Some(next) = self.discs[*chain.last().expect("non-empty")].rear {
+            chain.push(next);
+        }
+        chain
+    }
+
+    /// Every body: a free disc or a chain, each as its modules head first.
+    fn bodies(&self) -> Vec<Vec<usize>> {
+        (0..self.discs.len())
+            .filter(|&i| self.discs[i].front.is_none())
+            .map(|head| self.chain_from(head))
+            .collect()
+    }
+
+    /// Lays a chain's modules straight behind its first, one diameter apart.
+    fn straighten(&mut self, chain: &[usize]) {
+        let head = self.discs[chain[0]];
+        let [c, s] = [head.heading.cos(), head.heading.sin()];
+        for (k, &m) in chain.iter().enumerate().skip(1) {
+            let back = k as f64 * 2.0 * self.radius;
+            let d = &mut self.discs[m];
+            d.x = head.x - back * c;
+            d.y = head.y - back * s;
+            d.heading = head.heading;
+        }
+    }
+
+    /// Moves a body by its wheels and, for a chain whose gait runs, its crawl.
+    fn drive(&mut self, chain: &[usize]) {
+        let n = chain.len();
+        let forward: f64 = chain
+            .iter()
+            .map(|&m| (self.discs[m].left + self.discs[m].right) / 2.0)
+            .sum::<f64>()
+            / n as f64;
+        let crawling = n > 1
+            && chain
+                .iter()
+                .any(|&m| (self.discs[m].pitch - self.discs[m].last_pitch).abs() > 1e-9);
+        let v = forward
+            + if crawling {
+                self.calibration.speed(n)
+            } else {
+                0.0
+            };
+        // Wheels at the chain's ends skid sideways when it turns, so a long chain
+        // turns slowly: the turn that balances each module's wheel pair against the
+        // sideways drag of every module's offset from the middle.
+        let mid = (n as f64 - 1.0) / 2.0;
+        let half = self.track / 2.0;
+        let drive: f64 = chain
+            .iter()
+            .map(|&m| (self.discs[m].right - self.discs[m].left) * half)
+            .sum();
+        let resist: f64 = (0..n)
+            .map(|k| {
+                let s = (k as f64 - mid) * 2.0 * self.radius;
+                2.0 * half * half + s * s
+            })
+            .sum();
+        let omega = drive / resist;
+        // Turn about the chain's middle, then advance.
+        let head = chain[0];
+        let [c, s] = self.dir(head);
+        let off = mid * 2.0 * self.radius;
+        let (cx, cy) = (self.discs[head].x - off * c, self.discs[head].y - off * s);
+        let heading = self.discs[head].heading + omega * self.dt;
+        let [c2, s2] = [heading.cos(), heading.sin()];
+        let d = &mut self.discs[head];
+        d.heading = crate::robot::wrap_angle(heading);
+        d.x = cx + off * c2 + v * self.dt * c2;
+        d.y = cy + off * s2 + v * self.dt * s2;
+        self.straighten(chain);
+    }
+
+    /// Whether module `m` is blocked by wall `w`.
+    fn blocks(&self, m: usize, w: usize) -> bool {
+        self.discs[m].passing.is_none_or(|(p, _)| p != w)
+    }
+
+    /// The push that takes a disc at `(x, y)` out of `wall`, if it overlaps it.
+    fn wall_push(&self, x: f64, y: f64, wall: &WallBox) -> Option<[f64; 2]> {
+        let r = self.radius;
+        if x < wall.x_min - r || x > wall.x_max + r || y < wall.y_min - r || y > wall.y_max + r {
+            return None;
+        }
+        let px = x.clamp(wall.x_min, wall.x_max);
+        let py = y.clamp(wall.y_min, wall.y_max);
+        let (dx, dy) = (x - px, y - py);
+        let d = dx.hypot(dy);
+        if d >= r {
+            return None;
+        }
+        if d > 1e-12 {
+            return Some([dx / d * (r - d), dy / d * (r - d)]);
+        }
+        // The centre is inside the box: out through the nearest face.
+        let exits = [
+            (x - wall.x_min + r, [-1.0, 0.0]),
+            (wall.x_max - x + r, [1.0, 0.0]),
+            (y - wall.y_min + r, [0.0, -1.0]),
+            (wall.y_max - y + r, [0.0, 1.0]),
+        ];
+        let (depth, n) = exits
+            .into_iter()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .expect("four faces");
+        Some([n[0] * depth, n[1] * depth])
+    }
+
+    /// Resolves overlaps, moving whole chains and sharing each push between two
+    /// bodies by mass (a chain weighs its modules): sweeps of disc against disc,
+    /// then disc against wall, until no overlap deeper than a tenth of a
+    /// millimetre is left. Walls come last in each sweep, so no disc ends inside
+    /// one.
+    fn resolve_contacts(&mut self, bodies: &[Vec<usize>]) {
+        let mut body_of = vec![0; self.discs.len()];
+        for (b, chain) in bodies.iter().enumerate() {
+            for &m in chain {
+                body_of[m] = b;
+            }
+        }
+        let r = self.radius;
+        let mut grid = std::mem::take(&mut self.grid);
+        for _ in 0..MAX_CONTACT_SWEEPS {
+            let mut deepest = 0.0_f64;
+            grid.rebuild(&self.discs);
+            for i in 0..self.discs.len() {
+                for j in grid.near(self.discs[i].x, self.discs[i].y, 1) {
+                    let (bi, bj) = (body_of[i], body_of[j]);
+                    if j <= i || bi == bj {
+                        continue;
+                    }
+                    let dx = self.discs[j].x - self.discs[i].x;
+                    let dy = self.discs[j].y - self.discs[i].y;
+                    let d = dx.hypot(dy);
+                    if d >= 2.0 * r {
+                        continue;
+                    }
+                    let (nx, ny) = if d > 1e-12 {
+                        (dx / d, dy / d)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    let depth = 2.0 * r - d;
+                    deepest = deepest.max(depth);
+                    let (mi, mj) = (bodies[bi].len() as f64, bodies[bj].len() as f64);
+                    self.shift(&bodies[bi], [-nx * depth, -ny * depth], mj / (mi + mj));
+                    self.shift(&bodies[bj], [nx * depth, ny * depth], mi / (mi + mj));
+                }
+            }
+            for chain in bodies {
+                for &m in chain {
+                    for w in 0..self.walls.len() {
+                        if !self.blocks(m, w) {
+                            continue;
+                        }
+                        let wall = self.walls[w];
+                        if let Some(p) = self.wall_push(self.discs[m].x, self.discs[m].y, &wall) {
+                            deepest = deepest.max(p[0].hypot(p[1]));
+                            self.shift(chain, p, 1.0);
+                        }
+                    }
+                }
+            }
+            if deepest < CONTACT_TOLERANCE {
+                break;
+            }
+        }
+        grid.rebuild(&self.discs);
+        self.grid = grid;
+    }
+
+    fn shift(&mut self, body: &[usize], by: [f64; 2], share: f64) {
+        for &m in body {
+            self.discs[m].x += by[0] * share;
+            self.discs[m].y += by[1] * share;
+        }
+    }
+
+    /// Holds each crawling chain whose head meets a low wall, and lets it over once
+    /// it has been held as long as the calibration says; clears the mark of
+    /// modules that are past their wall.
+    fn climb(&mut self, bodies: &[Vec<usize>]) {
+        let r = self.radius;
+        let mut holds = Vec::new();
+        for chain in bodies.iter().filter(|c| c.len() > 1) {
+            let head = chain[0];
+            let [c, s] = self.dir(head);
+            // A point just ahead of the head's shell.
+            let (x, y) = (
+                self.discs[head].x + (r + 0.005) * c,
+                self.discs[head].y + (r + 0.005) * s,
+            );
+            let Some(w) = (0..self.walls.len()).find(|&w| {
+                self.walls[w].kind == BoxKind::Low
+                    && self.blocks(head, w)
+                    && self.walls[w].contains(x, y)
+            }) else {
+                continue;
+            };
+            let since = self
+                .holds
+                .iter()
+                .find(|h| h.head == head && h.wall == w)
+                .map_or(self.time, |h| h.since);
+            match self.calibration.hold(chain.len(), self.walls[w].height) {
+                Some(hold) if self.time - since >= hold => {
+                    let middle = (self.walls[w].x_min + self.walls[w].x_max) / 2.0;
+                    for &m in chain {
+                        self.discs[m].passing = Some((w, self.discs[m].x < middle));
+                    }
+                }
+                _ => holds.push(Hold {
+                    head,
+                    wall: w,
+                    since,
+                }),
+            }
+        }
+        self.holds = holds;
+        for d in &mut self.discs {
+            if let Some((w, east)) = d.passing {
+                let wall = &self.walls[w];
+                if (east && d.x > wall.x_max + r) || (!east && d.x < wall.x_min - r) {
+                    d.passing = None;
+                }
+            }
+        }
+    }
+
+    /// The nearest hit along a ray from `(x, y)` in direction `(c, s)` within
+    /// `range`, among the `discs` and `walls` given.
+    fn cast(
+        &self,
+        (x, y): (f64, f64),
+        (c, s): (f64, f64),
+        range: f64,
+        discs: &[usize],
+        walls: &[usize],
+    ) -> Option<f64> {
+        let mut best = range;
+        let mut hit = false;
+        for &w in walls {
+            if let Some(t) = ray_box(x, y, c, s, &self.walls[w])
+                && t <= best
+            {
+                best = t;
+                hit = true;
+            }
+        }
+        let r2 = self.radius * self.radius;
+        for &j in discs {
+            let d = &self.discs[j];
+            let (ox, oy) = (d.x - x, d.y - y);
+            let along = ox * c + oy * s;
+            let off2 = ox * ox + oy * oy - along * along;
+            if along < 0.0 || off2 > r2 {
+                continue;
+            }
+            let t = along - (r2 - off2).sqrt();
+            if t >= 0.0 && t <= best {
+                best = t;
+                hit = true;
+            }
+        }
+        hit.then_some(best)
+    }
+}
+
+/// The entry distance of a ray into a box's footprint, if it enters ahead.
+fn ray_box(x: f64, y: f64, c: f64, s: f64, b: &WallBox) -> Option<f64> {
+    let mut t0 = 0.0_f64;
+    let mut t1 = f64::INFINITY;
+    for (o, d, lo, hi) in [(x, c, b.x_min, b.x_max), (y, s, b.y_min, b.y_max)] {
+        if d.abs() < 1e-12 {
+            if o < lo || o > hi {
+                return None;
+            }
+        } else {
+            let (a, z) = ((lo - o) / d, (hi - o) / d);
+            t0 = t0.max(a.min(z));
+            t1 = t1.min(a.max(z));
+        }
+    }
+    (t0 <= t1).then_some(t0)
+}
+
+/// Discs binned by a square grid over the arena and sorted by bin, so that
+/// contacts and rays look only at neighbours. Sorting costs n log n for n discs,
+/// whatever the arena's size.
+#[derive(Clone, Debug, Default)]
+struct Grid {
+    cell: f64,
+    origin: [f64; 2],
+    size: [usize; 2],
+    /// (bin, disc), in bin order.
+    sorted: Vec<(u32, u32)>,
+}
+
+impl Grid {
+    /// An empty grid of `cell`-metre bins covering `[x0, x1] x [y0, y1]`.
+    fn new(cell: f64, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> Self {
+        let nx = ((x1 - x0) / cell).ceil() as usize + 1;
+        let ny = ((y1 - y0) / cell).ceil() as usize + 1;
+        Self {
+            cell,
+            origin: [x0, y0],
+            size: [nx, ny],
+            sorted: Vec::new(),
+        }
+    }
+
+    /// The bin of `(x, y)`, clamped to the grid.
+    fn bin(&self, x: f64, y: f64) -> (usize, usize) {
+        let f =
+            |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        (
+            f(x, self.origin[0], self.size[0]),
+            f(y, self.origin[1], self.size[1]),
+        )
+    }
+
+    fn rebuild(&mut self, discs: &[Disc]) {
+        self.sorted.clear();
+        for (k, d) in discs.iter().enumerate() {
+            let (i, j) = self.bin(d.x, d.y);
+            self.sorted.push(((j * self.size[0] + i) as u32, k as u32));
+        }
+        self.sorted.sort_unstable();
+    }
+
+    /// Discs in the bins within `reach` bins of `(x, y)`.
+    fn near(&self, x: f64, y: f64, reach: usize) -> impl Iterator<Item = usize> + '_ {
+        let (i, j) = self.bin(x, y);
+        let (nx, ny) = (self.size[0], self.size[1]);
+        let rows = j.saturating_sub(reach)..=(j + reach).min(ny - 1);
+        let (c0, c1) = (i.saturating_sub(reach), (i + reach).min(nx - 1));
+        rows.flat_map(move |row| {
+            let (lo, hi) = ((row * nx + c0) as u32, (row * nx + c1) as u32);
+            let a = self.sorted.partition_point(|&(b, _)| b < lo);
+            let z = self.sorted.partition_point(|&(b, _)| b <= hi);
+            self.sorted[a..z].iter().map(|&(_, k)| k as usize)
+        })
+    }
+}
+
+impl Engine for Flat {
+    fn robot_count(&self) -> usize {
+        self.discs.len()
+    }
+
+    fn set_wheel_speeds(&mut self, i: usize, left: f64, right: f64) {
+        self.discs[i].left = left;
+        self.discs[i].right = right;
+    }
+
+    fn set_pitch(&mut self, b: usize, pitch: f64) {
+        self.discs[b].pitch = pitch;
+    }
+
+    fn set_front_connector(&mut self, b: usize, on: bool) -> Option<usize> {
+        if !on {
+            if let Some(a) = self.discs[b].front.take() {
+                self.discs[a].rear = None;
+            }
+            return None;
+        }
+        if self.discs[b].front.is_some() {
+            return None;
+        }
+        let front = self.connector(b, Connector::Front);
+        let forward_b = self.dir(b);
+        let a = (0..self.discs.len()).find(|&a| {
+            let rear = self.connector(a, Connector::Rear);
+            let fa = self.dir(a);
+            a != b
+                && self.discs[a].rear.is_none()
+                && (rear[0] - front[0]).hypot(rear[1] - front[1]) <= self.capture_distance
+                && fa[0] * forward_b[0] + fa[1] * forward_b[1] >= self.capture_cos
+        })?;
+        self.dock(b, a);
+        Some(a)
+    }
+
+    // The link is rigid: the docker snaps into line behind the robot it holds,
+    // and so does everything behind it.
+    fn dock(&mut self, b: usize, a: usize) {
+        self.discs[b].front = Some(a);
+        self.discs[a].rear = Some(b);
+        let mut head = a;
+        while let Some(f) = self.discs[head].front {
+            head = f;
+        }
+        let chain = self.chain_from(head);
+        self.straighten(&chain);
+        self.grid.rebuild(&self.discs);
+    }
+
+    fn step(&mut self) {
+        let before: Vec<(f64, f64, f64)> =
+            self.discs.iter().map(|d| (d.x, d.y, d.heading)).collect();
+        let bodies = self.bodies();
+        for body in &bodies {
+            self.drive(body);
+        }
+        self.climb(&bodies);
+        self.resolve_contacts(&bodies);
+        let half = self.track / 2.0;
+        for (d, (x, y, heading)) in self.discs.iter_mut().zip(before) {
+            d.last_pitch = d.pitch;
+            let forward = ((d.x - x) * heading.cos() + (d.y - y) * heading.sin()) / self.dt;
+            let turn = crate::robot::wrap_angle(d.heading - heading) / self.dt;
+            d.measured = (forward - turn * half, forward + turn * half);
+        }
+        self.time += self.dt;
+    }
+
+    fn pose(&self, i: usize) -> Pose {
+        let d = &self.discs[i];
+        Pose {
+            position: [d.x, d.y, self.radius],
+            heading: d.heading,
+            tilt: 0.0,
+            roll: 0.0,
+        }
+    }
+
+    // Rays are level at the shell's centre height: walls lower than that pass
+    // under them. What any ray can touch lies within the range plus two radii of
+    // the centre, so it is gathered once for all four.
+    fn ir(&self, i: usize, out: &mut [Option<f64>]) {
+        let d = &self.discs[i];
+        let reach = self.ir_range + 2.0 * self.radius;
+        let bins = (reach / self.grid.cell).ceil() as usize;
+        let discs: Vec<usize> = self
+            .grid
+            .near(d.x, d.y, bins)
+            .filter(|&j| j != i)
+            .filter(|&j| (self.discs[j].x - d.x).hypot(self.discs[j].y - d.y) <= reach)
+            .collect();
+        let walls: Vec<usize> = (0..self.walls.len())
+            .filter(|&w| {
+                let b = &self.walls[w];
+                b.height > self.radius
+                    && self.blocks(i, w)
+                    && d.x > b.x_min - reach
+                    && d.x < b.x_max + reach
+                    && d.y > b.y_min - reach
+                    && d.y < b.y_max + reach
+            })
+            .collect();
+        for (angle, slot) in self.ir_angles.iter().zip(out.iter_mut()) {
+            let (s, c) = (d.heading + angle).sin_cos();
+            let origin = (d.x + self.radius * c, d.y + self.radius * s);
+            *slot = self.cast(origin, (c, s), self.ir_range, &discs, &walls);
+        }
+    }
+
+    fn wheel_speeds(&self, i: usize) -> (f64, f64) {
+        self.discs[i].measured
+    }
+
+    fn front_partner(&self, i: usize) -> Option<usize> {
+        self.discs[i].front
+    }
+
+    fn rear_partner(&self, i: usize) -> Option<usize> {
+        self.discs[i].rear
+    }
+
+    fn dock_yaw(&self, b: usize) -> Option<f64> {
+        self.discs[b].front.map(|_| 0.0)
+    }
+
+    fn connector(&self, i: usize, which: Connector) -> [f64; 3] {
+        let [c, s] = self.dir(i);
+        let k = match which {
+            Connector::Front => self.radius,
+            Connector::Rear => -self.radius,
+        };
+        let d = &self.discs[i];
+        [d.x + k * c, d.y + k * s, self.radius]
+    }
+}

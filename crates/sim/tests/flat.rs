@@ -1,0 +1,186 @@
+//! The flat engine: its contacts hold, its docks are rigid, its calibration file
+//! round-trips, and the shipped table still says what 3D does.
+
+mod common;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use snakeswarm_sim::climb::climb;
+use snakeswarm_sim::engine::{Engine, Flat, FlatCalibration};
+use snakeswarm_sim::scenario::{EngineKind, Scenario, WallKind, WallSpec};
+
+/// A crowd of 40 discs in a 1 m x 0.6 m box with a low and a high wall, driven
+/// at random (new wheel speeds every second) for 60 s: no two discs ever overlap
+/// by more than 1 mm, and none ever gets into a wall.
+#[test]
+fn flat_contacts_keep_discs_apart_and_out_of_walls() {
+    let walls = vec![
+        WallSpec {
+            kind: WallKind::Low,
+            x: 0.5,
+            thickness: 0.05,
+            height: 0.04,
+            span: Some([0.0, 0.3]),
+            gaps: vec![],
+        },
+        WallSpec {
+            kind: WallKind::High,
+            x: 0.75,
+            thickness: 0.05,
+            height: 0.3,
+            span: Some([0.3, 0.6]),
+            gaps: vec![],
+        },
+    ];
+    let (s, arena) = common::floor(1.0, 0.6, walls);
+    let r = s.robot.diameter / 2.0;
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut starts = Vec::new();
+    for k in 0..40 {
+        // A grid west of the low wall and a denser one east of the high one.
+        let (x, y) = if k < 24 {
+            (0.06 + (k % 6) as f64 * 0.075, 0.05 + (k / 6) as f64 * 0.14)
+        } else {
+            (
+                0.84 + (k % 2) as f64 * 0.08,
+                0.05 + ((k - 24) / 2) as f64 * 0.072,
+            )
+        };
+        starts.push((x, y, rng.random_range(-3.1..3.1)));
+    }
+    let mut flat = Flat::new(&s, &arena, &starts, FlatCalibration::built_in());
+    let max = s.robot.max_speed;
+    let n = starts.len();
+    for step in 0..(60.0 / s.physics.control_step) as usize {
+        if step % 31 == 0 {
+            for i in 0..n {
+                flat.set_wheel_speeds(i, rng.random_range(-max..max), rng.random_range(-max..max));
+            }
+        }
+        flat.step();
+        for i in 0..n {
+            let a = flat.pose(i).position;
+            for j in i + 1..n {
+                let d = common::distance(a, flat.pose(j).position);
+                assert!(
+                    d >= 2.0 * r - 1e-3,
+                    "step {step}: discs {i} and {j} {d:.4} m apart"
+                );
+            }
+            for w in &arena.walls {
+                let px = a[0].clamp(w.x_min, w.x_max);
+                let py = a[1].clamp(w.y_min, w.y_max);
+                let d = (a[0] - px).hypot(a[1] - py);
+                assert!(
+                    d >= r - 1e-3,
+                    "step {step}: disc {i} is {d:.4} m from a wall"
+                );
+            }
+        }
+    }
+}
+
+/// A docked chain stays straight as it is driven into a wall at an angle, and a
+/// chain too short to climb is held at a low wall while a long one gets over.
+#[test]
+fn flat_docks_are_rigid_and_low_walls_stop_short_chains() {
+    let wall = WallSpec {
+        kind: WallKind::Low,
+        x: 1.5,
+        thickness: 0.05,
+        height: 0.04,
+        span: None,
+        gaps: vec![],
+    };
+    let (mut s, arena) = common::floor(3.0, 1.0, vec![wall]);
+    s.engine = EngineKind::Flat;
+    for (n, heading, crosses) in [(5, 0.0_f64, false), (15, 0.0, true), (9, 0.4, true)] {
+        let d = s.robot.diameter;
+        let starts: Vec<_> = (0..n)
+            .map(|k| {
+                (
+                    1.2 - k as f64 * d * heading.cos(),
+                    0.5 - k as f64 * d * heading.sin(),
+                    heading,
+                )
+            })
+            .collect();
+        let mut flat = Flat::new(&s, &arena, &starts, FlatCalibration::built_in());
+        for k in 1..n {
+            flat.dock(k, k - 1);
+        }
+        let dt = s.physics.control_step;
+        for step in 0..(60.0 / dt) as usize {
+            let t = step as f64 * dt;
+            for k in 0..n {
+                let mut a = snakeswarm_sim::robot::Actuation::default();
+                snakeswarm_sim::robot::Gait::new(s.snakebot.clone(), k, n, 0.0, 0.0).actuate(
+                    t,
+                    flat.pose(k).heading,
+                    &mut a,
+                );
+                flat.set_wheel_speeds(k, a.left, a.right);
+                flat.set_pitch(k, a.pitch);
+            }
+            flat.step();
+            for k in 1..n {
+                assert_eq!(flat.dock_yaw(k), Some(0.0));
+                let gap = common::distance(flat.pose(k).position, flat.pose(k - 1).position);
+                assert!(
+                    (gap - d).abs() < 1e-9,
+                    "{n} modules: a dock stretched to {gap}"
+                );
+            }
+        }
+        let tail = (0..n)
+            .map(|k| flat.pose(k).position[0])
+            .fold(f64::INFINITY, f64::min);
+        let past = tail > arena.walls.last().unwrap().x_max;
+        assert_eq!(
+            past, crosses,
+            "{n} modules at {heading} rad: tail at x = {tail:.2}"
+        );
+    }
+}
+
+#[test]
+fn the_flat_calibration_survives_a_write_and_a_read() {
+    let table = FlatCalibration::built_in();
+    let again = FlatCalibration::from_toml_str(&table.to_toml(), "written").unwrap();
+    assert_eq!(again, table);
+    let bad = FlatCalibration::from_toml_str("speed = [[3, -1.0]]\nclimb = []\n", "bad.toml");
+    let message = bad.unwrap_err().to_string();
+    assert!(
+        message.contains("bad.toml") && message.contains("speed[0]"),
+        "{message}"
+    );
+}
+
+/// The shipped table against a short fresh 3D measurement of the cells the
+/// corridor uses: a 9- and a 15-module chain on flat floor and at the 4 cm wall.
+#[test]
+fn the_shipped_flat_table_matches_a_fresh_3d_measurement() {
+    let s = Scenario::corridor();
+    let table = FlatCalibration::built_in();
+    let height = s
+        .arena
+        .walls
+        .iter()
+        .find(|w| w.kind == WallKind::Low)
+        .unwrap()
+        .height;
+    for n in [9, 15] {
+        let speed = climb(&s, n, 0.0, 1, 30.0).speed;
+        let shipped = table.speed(n);
+        assert!(
+            (speed - shipped).abs() <= 0.2 * shipped,
+            "{n} modules crawl at {speed:.3} m/s, the table says {shipped:.3}"
+        );
+        let crossed = climb(&s, n, height, 1, 90.0).crossed;
+        assert_eq!(
+            crossed,
+            table.hold(n, height).is_some(),
+            "{n} modules at {height} m: 3D and the table disagree on climbing"
+        );
+    }
+}
