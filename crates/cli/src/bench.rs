@@ -24,6 +24,10 @@ pub struct BenchArgs {
     /// The robots' controller (default: the scenario's).
     #[arg(long)]
     controller: Option<ControllerKind>,
+    /// Robots: the scenario's robots, physics and controller in an open square
+    /// arena sized for this many (default: the scenario as it is).
+    #[arg(long)]
+    robots: Option<usize>,
     /// Simulated seconds per trial.
     #[arg(long, default_value_t = 200.0)]
     seconds: f64,
@@ -44,6 +48,13 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     if !(args.seconds.is_finite() && args.seconds > 0.0) || args.trials == 0 {
         bail!("--seconds and --trials must be positive");
     }
+    if let Some(n) = args.robots {
+        if n == 0 {
+            bail!("--robots must be at least 1");
+        }
+        scenario = scenario.open_arena(n);
+        scenario.validate()?;
+    }
     let scenario = Arc::new(scenario);
     let (mut simulated, mut wall, mut steps) = (0.0, 0.0, 0u64);
     for trial in 0..args.trials {
@@ -60,15 +71,20 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         println!(
             "{}",
             serde_json::json!({
-                "scenario": scenario.name, "controller": scenario.controller.to_string(),
+                "scenario": scenario.name, "engine": scenario.engine, "controller": scenario.controller.to_string(),
                 "robots": scenario.start.robots, "simulated_s": simulated, "wall_s": wall,
                 "realtime_factor": factor, "control_step_us": step_us, "threads": 1,
             })
         );
     } else {
         println!(
-            "{} · {} controller · {} robots · {} trials of {} s",
-            scenario.name, scenario.controller, scenario.start.robots, args.trials, args.seconds
+            "{} · {} engine · {} controller · {} robots · {} trials of {} s",
+            scenario.name,
+            scenario.engine,
+            scenario.controller,
+            scenario.start.robots,
+            args.trials,
+            args.seconds
         );
         println!(
             "  {factor:.0}x real time ({simulated:.0} simulated s in {wall:.1} s wall, one thread)"

@@ -100,6 +100,7 @@ struct Row {
     seeds_cleared: usize,
     median_first_cleared_s: Option<f64>,
     median_robots_cleared: f64,
+    median_checkpoints_visited: f64,
     median_between_walls_visited: f64,
     median_fitness: f64,
     median_first_snakebot_s: Option<f64>,
@@ -353,6 +354,10 @@ fn heads(a: HeadsArgs) -> Result<()> {
             median_first_cleared_s: median(o.iter().filter_map(|o| o.first_cleared_s).collect()),
             median_robots_cleared: median(o.iter().map(|o| o.robots_cleared as f64).collect())
                 .unwrap_or(0.0),
+            median_checkpoints_visited: median(
+                o.iter().map(|o| o.checkpoints_visited as f64).collect(),
+            )
+            .unwrap_or(0.0),
             median_between_walls_visited: median(
                 o.iter()
                     .map(|o| o.between_walls_visited.unwrap_or(0) as f64)
@@ -378,6 +383,7 @@ fn heads(a: HeadsArgs) -> Result<()> {
             "{}",
             serde_json::json!({
                 "scenario": base.name,
+                "engine": base.engine,
                 "seconds": seconds,
                 "first_seed": a.first_seed,
                 "rows": rows,
@@ -387,18 +393,20 @@ fn heads(a: HeadsArgs) -> Result<()> {
     }
     let opt = |v: Option<f64>| v.map_or(String::from("-"), |v| format!("{v:.0}"));
     println!(
-        "Algorithm 1 on {} (seeds {}..={} x {} s):",
+        "Algorithm 1 on {}, {} engine (seeds {}..={} x {} s):",
         base.name,
+        base.engine,
         a.first_seed,
         a.first_seed + a.seeds - 1,
         seconds
     );
     println!(
-        "{:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9} {:>8}",
+        "{:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9} {:>8}",
         "heads",
         "cleared",
         "first",
         "robots",
+        "visited",
         "between",
         "fitness",
         "Snakebot",
@@ -410,11 +418,12 @@ fn heads(a: HeadsArgs) -> Result<()> {
     );
     for r in &rows {
         println!(
-            "{:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9.1} {:>8}",
+            "{:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9.1} {:>8}",
             r.heads,
             format!("{}/{}", r.seeds_cleared, r.seeds),
             opt(r.median_first_cleared_s),
             r.median_robots_cleared,
+            r.median_checkpoints_visited,
             r.median_between_walls_visited,
             r.median_fitness,
             opt(r.median_first_snakebot_s),
@@ -427,7 +436,7 @@ fn heads(a: HeadsArgs) -> Result<()> {
     }
     println!(
         "cleared: seeds where a robot cleared all obstacles; first: first clear, s; robots: robots \
-         cleared; between: checkpoints between the low walls; Snakebot: first moving Snakebot, s; \
+         cleared; visited: checkpoints visited; between: checkpoints between the low walls; Snakebot: first moving Snakebot, s; \
          reconfig: first dock request to first moving Snakebot, s; largest: modules of the \
          largest; in chain: robots, summed over seeds, that cleared while docked; yaw: the \
          largest yaw between docked modules, over seeds; toppled: seeds where a moving \

@@ -260,37 +260,70 @@ impl PheromoneGrid {
             active_lo.saturating_sub(1),
             (active_hi + 1).min(self.nx - 1),
         );
-        let (mut reached_lo, mut reached_hi) = (active_lo, active_hi);
         let share = self.diffusion / 8.0;
         let nx = self.nx as isize;
         let offsets: [isize; 8] = NEIGHBOURS.map(|(di, dj)| dj as isize * nx + di as isize);
         let v = &self.values;
-        for j in 0..self.ny {
-            for c in j * self.nx + lo..=j * self.nx + hi {
+        let (nxu, ny) = (self.nx, self.ny);
+        // A cell's new level from its own and its 8 neighbours' (in NEIGHBOURS
+        // order); a closed neighbour adds 0, which leaves the sum as if skipped.
+        let open_all = 1.0 - share * 8.0;
+        let level = |mask: u8, own: f32, around: [f32; 8]| {
+            let mut inflow = 0.0;
+            if mask == u8::MAX {
+                // Open all round, as most cells are.
+                for x in around {
+                    inflow += x;
+                }
+                return (own * open_all + share * inflow) * scale;
+            }
+            for (k, x) in around.into_iter().enumerate() {
+                inflow += if mask & (1 << k) != 0 { x } else { 0.0 };
+            }
+            let kept = own * (1.0 - share * mask.count_ones() as f32);
+            (kept + share * inflow) * scale
+        };
+        for j in 0..ny {
+            let row = j * nxu;
+            // Inner cells read their neighbours from three row windows, with no
+            // index arithmetic; cells on the floor's edge look them up one by one.
+            let (a, b) = if j > 0 && j + 1 < ny {
+                (lo.max(1), hi.min(nxu - 2))
+            } else {
+                (hi + 1, hi)
+            };
+            for i in (lo..=hi).filter(|&i| i < a || i > b) {
+                let c = row + i;
                 let mask = self.open[c];
-                let mut inflow = 0.0;
-                if mask == u8::MAX {
-                    // Open all round, as most cells are: no tests, same sum order.
-                    for off in offsets {
-                        inflow += v[(c as isize + off) as usize];
+                let around = offsets.map(|off| {
+                    let n = c as isize + off;
+                    if n >= 0 && (n as usize) < v.len() {
+                        v[n as usize]
+                    } else {
+                        0.0
                     }
-                } else {
-                    for (k, off) in offsets.iter().enumerate() {
-                        if mask & (1 << k) != 0 {
-                            inflow += v[(c as isize + off) as usize];
-                        }
-                    }
-                }
-                let kept = v[c] * (1.0 - share * mask.count_ones() as f32);
-                let new = (kept + share * inflow) * scale;
-                self.scratch[c] = new;
-                if new != 0.0 {
-                    let i = c - j * self.nx;
-                    reached_lo = reached_lo.min(i);
-                    reached_hi = reached_hi.max(i);
-                }
+                });
+                self.scratch[c] = level(mask, v[c], around);
+            }
+            if a > b {
+                continue;
+            }
+            let window = |r: usize| &v[r + a - 1..=r + b + 1];
+            let cells = window(row - nxu)
+                .windows(3)
+                .zip(window(row).windows(3))
+                .zip(window(row + nxu).windows(3))
+                .zip(&self.open[row + a..=row + b])
+                .zip(&mut self.scratch[row + a..=row + b]);
+            for ((((d, m), u), &mask), out) in cells {
+                *out = level(mask, m[1], [m[2], u[2], u[1], u[0], m[0], d[0], d[1], d[2]]);
             }
         }
+        // Pheromone spreads at most one column a step: only the two just outside
+        // the old range can have been reached.
+        let reached = |i: usize| (0..ny).any(|j| self.scratch[j * nxu + i] != 0.0);
+        let reached_lo = if reached(lo) { lo } else { active_lo };
+        let reached_hi = if reached(hi) { hi } else { active_hi };
         self.active = Some((reached_lo, reached_hi));
         std::mem::swap(&mut self.values, &mut self.scratch);
     }

@@ -403,6 +403,24 @@ impl Scenario {
         s
     }
 
+    /// This scenario's robots, physics and controller in an open square arena
+    /// sized for `robots` of them, for benchmarks at scale: they start on the
+    /// scenario's spacing in a square in the middle, and the floor around it is
+    /// twice as wide, with no obstacles, so that they have room to swarm.
+    pub fn open_arena(&self, robots: usize) -> Self {
+        let mut s = self.clone();
+        let side = ((robots as f64).sqrt().ceil() + 1.0) * s.start.spacing;
+        let length = (2.0 * side).max(1.0);
+        s.name = format!("{} (open arena, {robots} robots)", self.name);
+        s.arena.length = length;
+        s.arena.width = length;
+        s.arena.walls.clear();
+        s.start.robots = robots;
+        s.start.x = [(length - side) / 2.0, (length + side) / 2.0];
+        s.start.y = s.start.x;
+        s
+    }
+
     /// Names of the built-in scenarios.
     pub const BUILT_IN: &[&str] = &["corridor", "gaps"];
 
