@@ -84,15 +84,7 @@ fn flat_contacts_keep_discs_apart_and_out_of_walls() {
 /// chain too short to climb is held at a low wall while a long one gets over.
 #[test]
 fn flat_docks_are_rigid_and_low_walls_stop_short_chains() {
-    let wall = WallSpec {
-        kind: WallKind::Low,
-        x: 1.5,
-        thickness: 0.05,
-        height: 0.04,
-        span: None,
-        gaps: vec![],
-    };
-    let (mut s, arena) = common::floor(3.0, 1.0, vec![wall]);
+    let (mut s, arena) = common::floor(3.0, 1.0, vec![common::low_wall(1.5, 0.04)]);
     s.engine = EngineKind::Flat;
     for (n, heading, crosses) in [(5, 0.0_f64, false), (15, 0.0, true), (9, 0.4, true)] {
         let d = s.robot.diameter;

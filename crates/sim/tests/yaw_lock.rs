@@ -166,3 +166,22 @@ fn the_yaw_between_docked_modules_stays_under_five_degrees_while_the_gait_runs_i
         );
     }
 }
+
+/// The bar the yaw lock does not yet meet: chains meeting a low wall obliquely.
+/// Measured: at 0.3 to 1.2 rad off square, docks of 6 to 15 modules turn 12 to 25
+/// degrees and chains roll over. Run with `-- --ignored`.
+#[test]
+#[ignore = "known defect: the lock gives 12-25 degrees when a chain meets a low wall obliquely (docs/hormone.md)"]
+fn the_yaw_stays_under_five_degrees_when_a_chain_meets_a_low_wall_obliquely() {
+    let (s, arena) = common::floor(2.5, 1.0, vec![common::low_wall(1.5, 0.04)]);
+    for n in [7, 9, 15] {
+        for (heading, y) in [(0.3, 0.4), (-0.5, 0.6), (0.8, 0.3)] {
+            let c = crawl(&s, &arena, n, (1.3, y, heading), 90.0);
+            assert!(
+                c.max_yaw_deg <= MAX_YAW_DEG,
+                "{n} modules at {heading} rad: a dock turned {:.1} degrees",
+                c.max_yaw_deg
+            );
+        }
+    }
+}

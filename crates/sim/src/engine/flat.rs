@@ -149,10 +149,8 @@ struct Disc {
     /// encoders on wheels that do not slip would read them: a robot pushing
     /// against a wall reads 0, so its odometry does not run away.
     measured: (f64, f64),
-    /// The pitch target now and one step ago: a chain whose targets change is
-    /// running its gait.
+    /// The pitch target: a chain told to bend is running its gait.
     pitch: f64,
-    last_pitch: f64,
     front: Option<usize>,
     rear: Option<usize>,
     /// The low wall (index into the walls) this module is being carried over, and
@@ -207,7 +205,6 @@ impl Flat {
                     right: 0.0,
                     measured: (0.0, 0.0),
                     pitch: 0.0,
-                    last_pitch: 0.0,
                     front: None,
                     rear: None,
                     passing: None,
@@ -226,6 +223,7 @@ impl Flat {
             holds: Vec::new(),
             grid: Grid::default(),
         };
+        // Room for discs pushed a little off the floor's edge.
         let margin = 1.0;
         flat.grid = Grid::new(
             flat.radius * 2.0,
@@ -279,12 +277,8 @@ impl Flat {
             .map(|&m| (self.discs[m].left + self.discs[m].right) / 2.0)
             .sum::<f64>()
             / n as f64;
-        let crawling = n > 1
-            && chain
-                .iter()
-                .any(|&m| (self.discs[m].pitch - self.discs[m].last_pitch).abs() > 1e-9);
         let v = forward
-            + if crawling {
+            + if self.crawling(chain) {
                 self.calibration.speed(n)
             } else {
                 0.0
@@ -317,6 +311,13 @@ impl Flat {
         d.x = cx + off * c2 + v * self.dt * c2;
         d.y = cy + off * s2 + v * self.dt * s2;
         self.straighten(chain);
+    }
+
+    /// Whether a chain's gait runs: some module's pitch actuator is told to bend
+    /// (a chain at rest holds every dock straight; the gait's clamped wave is
+    /// never 0 at all modules at once).
+    fn crawling(&self, chain: &[usize]) -> bool {
+        chain.len() > 1 && chain.iter().any(|&m| self.discs[m].pitch.abs() > 1e-9)
     }
 
     /// Whether module `m` is blocked by wall `w`.
@@ -430,7 +431,10 @@ impl Flat {
     fn climb(&mut self, bodies: &[Vec<usize>]) {
         let r = self.radius;
         let mut holds = Vec::new();
-        for chain in bodies.iter().filter(|c| c.len() > 1) {
+        for chain in bodies {
+            if !self.crawling(chain) {
+                continue;
+            }
             let head = chain[0];
             let [c, s] = self.dir(head);
             // A point just ahead of the head's shell.
@@ -654,7 +658,6 @@ impl Engine for Flat {
         self.resolve_contacts(&bodies);
         let half = self.track / 2.0;
         for (d, (x, y, heading)) in self.discs.iter_mut().zip(before) {
-            d.last_pitch = d.pitch;
             let forward = ((d.x - x) * heading.cos() + (d.y - y) * heading.sin()) / self.dt;
             let turn = crate::robot::wrap_angle(d.heading - heading) / self.dt;
             d.measured = (forward - turn * half, forward + turn * half);

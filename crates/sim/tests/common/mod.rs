@@ -3,7 +3,7 @@
 
 use snakeswarm_sim::arena::Arena;
 use snakeswarm_sim::engine::{Engine, Rapier3d};
-use snakeswarm_sim::scenario::{Scenario, WallSpec};
+use snakeswarm_sim::scenario::{Scenario, WallKind, WallSpec};
 
 /// The corridor's robots and physics on an open floor of `length` x `width`
 /// metres with `walls` across it.
@@ -18,6 +18,18 @@ pub fn floor(length: f64, width: f64, walls: Vec<WallSpec>) -> (Scenario, Arena)
     s.validate().unwrap();
     let arena = Arena::new(&s);
     (s, arena)
+}
+
+/// A low wall 5 cm thick across the whole floor at `x`, `height` metres tall.
+pub fn low_wall(x: f64, height: f64) -> WallSpec {
+    WallSpec {
+        kind: WallKind::Low,
+        x,
+        thickness: 0.05,
+        height,
+        span: None,
+        gaps: vec![],
+    }
 }
 
 /// Steps `p` for `seconds` of simulated time.
