@@ -459,6 +459,30 @@ fn a_module_that_leaves_tells_its_head_which_shrinks_its_size() {
     assert_eq!(event, Some(DockingEvent::ModuleLeft { chain: 0, id: 2 }));
     assert_eq!(head.chain_size(), 2);
     assert_eq!(head.gait().unwrap().size(), 2);
+
+    // When the middle module leaves instead, the tail lets go of it, so the leaver
+    // does not drag the tail behind it as it swarms. Without that news it holds on.
+    let middle = (0..3)
+        .find(|&i| h.brains[i].module_id() == Some(1))
+        .unwrap();
+    let left = [Received {
+        from: middle,
+        message: Message::Left { chain: 0, id: 1 },
+        ..heard[0]
+    }];
+    for (inbox, holds) in [(&[][..], true), (&left[..], false)] {
+        let mut d = h.brains[tail].docking().clone();
+        let mut a = Actuation::default();
+        let p = Perception {
+            me: tail,
+            front_docked: true,
+            rear_docked: false,
+            inbox,
+            ..p
+        };
+        d.step(&p, &mut a);
+        assert_eq!(a.front_connector, holds, "the news: {inbox:?}");
+    }
 }
 
 /// `n` robots scattered over a 1.5 m x 1.2 m patch, at least 15 cm apart.

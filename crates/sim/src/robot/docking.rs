@@ -166,6 +166,9 @@ pub struct Docking {
     /// `request_attempts` count as nobody being able to dock (the rear may be
     /// against a wall), and end the requests.
     failed_dockers: usize,
+    /// The module ahead left the chain: this module's front connector lets it go,
+    /// or the leaver would drag the chain's rear part behind it as it swarms.
+    front_released: bool,
     /// Messages queued by entry points, sent with the next step.
     outbox: Vec<Outgoing>,
 }
@@ -245,6 +248,7 @@ impl Docking {
             next_chain_broadcast: 0.0,
             shunned: Vec::new(),
             failed_dockers: 0,
+            front_released: false,
             outbox: Vec::new(),
         }
     }
@@ -381,6 +385,7 @@ impl Docking {
         self.chain = None;
         self.module_id = None;
         self.chain_size = 0;
+        self.front_released = false;
     }
 
     /// Runs one control step: reads the inbox, moves the protocol on, and writes
@@ -408,6 +413,9 @@ impl Docking {
         };
         self.role = role;
         event = e.or(event);
+        if self.front_released {
+            a.front_connector = false;
+        }
         self.broadcast_chain_size(p.time);
         a.messages.append(&mut self.outbox);
         event
@@ -447,6 +455,9 @@ impl Docking {
                     self.chain_size = size;
                 }
                 Message::Left { chain, id } if chain == mine && Some(id) != self.module_id => {
+                    if self.module_id == Some(id + 1) {
+                        self.front_released = true;
+                    }
                     if self.module_id.is_some_and(|m| m < id) {
                         self.chain_size = self.chain_size.min(id);
                         if let Role::Snakebot(g) = &mut self.role {
