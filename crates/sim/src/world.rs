@@ -40,7 +40,8 @@ pub struct World {
     controller: ControllerKind,
     arena: Arena,
     seed: u64,
-    physics: Bodies,
+    /// The engine that moves the robots' bodies.
+    bodies: Bodies,
     pheromone: PheromoneGrid,
     brains: Vec<Box<dyn Brain>>,
     robots: Vec<RobotView>,
@@ -86,7 +87,7 @@ impl World {
             rule.unwrap_or_else(|| Rule::Algorithm1(Algorithm1::from_spec(&scenario.hormone)));
         let arena = Arena::new(&scenario);
         let starts = start_poses(&scenario, seed);
-        let physics = Bodies::new(&scenario, &arena, &starts);
+        let bodies = Bodies::new(&scenario, &arena, &starts);
         let pheromone = PheromoneGrid::new(&scenario.pheromone, &arena, scenario.wall_clearance());
         let n = starts.len();
         // The assemble controller's fixed rule: the robot nearest the middle of the
@@ -132,7 +133,7 @@ impl World {
             scenario,
             arena,
             seed,
-            physics,
+            bodies,
             pheromone,
             brains,
             robots: Vec::with_capacity(n),
@@ -202,10 +203,10 @@ impl World {
         // Sense all.
         let rays = self.scenario.robot.ir_angles_deg.len();
         for i in 0..n {
-            self.physics.ir(i, &mut self.ir[i * rays..(i + 1) * rays]);
+            self.bodies.ir(i, &mut self.ir[i * rays..(i + 1) * rays]);
             self.docked[i] = (
-                self.physics.front_partner(i).is_some(),
-                self.physics.rear_partner(i).is_some(),
+                self.bodies.front_partner(i).is_some(),
+                self.bodies.rear_partner(i).is_some(),
             );
         }
         // Decide all.
@@ -232,14 +233,14 @@ impl World {
         }
         self.acts = acts;
         // Integrate, then mark the floor and observe.
-        self.physics.step();
+        self.bodies.step();
         self.steps += 1;
         let dt = self.scenario.physics.control_step;
         for i in 0..n {
-            let pose = self.physics.pose(i);
+            let pose = self.bodies.pose(i);
             let [x, y, _] = pose.position;
             self.pheromone.deposit_at(x, y);
-            let (l, r) = self.physics.wheel_speeds(i);
+            let (l, r) = self.bodies.wheel_speeds(i);
             let v = (l + r) / 2.0 * dt;
             self.odometry[i][0] += v * pose.heading.cos();
             self.odometry[i][1] += v * pose.heading.sin();
@@ -250,15 +251,15 @@ impl World {
 
     /// Carries out robot `i`'s actuation: wheels, connector, actuators, radio.
     fn actuate(&mut self, i: usize, act: &Actuation) {
-        self.physics.set_wheel_speeds(i, act.left, act.right);
+        self.bodies.set_wheel_speeds(i, act.left, act.right);
         if self
-            .physics
+            .bodies
             .set_front_connector(i, act.front_connector)
             .is_some()
         {
             self.docking_events += 1;
         }
-        self.physics.set_pitch(i, act.pitch);
+        self.bodies.set_pitch(i, act.pitch);
         if act
             .messages
             .iter()
@@ -285,22 +286,22 @@ impl World {
     fn observe(&mut self) {
         self.robots.clear();
         let time = self.time();
-        for i in 0..self.physics.robot_count() {
-            let pose = self.physics.pose(i);
+        for i in 0..self.bodies.robot_count() {
+            let pose = self.bodies.pose(i);
             self.robots.push(RobotView {
                 pose,
                 state: self.brains[i].state(),
-                docked_to: self.physics.front_partner(i),
+                docked_to: self.bodies.front_partner(i),
                 module: self.brains[i].chain().zip(self.brains[i].module_id()),
                 activity: self.brains[i].activity(),
             });
             let docked =
-                self.physics.front_partner(i).is_some() || self.physics.rear_partner(i).is_some();
+                self.bodies.front_partner(i).is_some() || self.bodies.rear_partner(i).is_some();
             self.metrics.observe(time, i, pose.position, docked);
             if self.brains[i].state() == State::Snakebot {
                 self.metrics.observe_snakebot_roll(i, pose.roll);
             }
-            if let Some(yaw) = self.physics.dock_yaw(i) {
+            if let Some(yaw) = self.bodies.dock_yaw(i) {
                 self.metrics.observe_dock_yaw(yaw);
             }
             if self.steps > 0 {
