@@ -125,6 +125,7 @@ struct GenerationBest {
 
 const RUN_FILE: &str = "run.json";
 const SCENARIO_FILE: &str = "scenario.toml";
+const FLAT_TABLE_FILE: &str = "flat_calibration.toml";
 
 /// The fitness of Equation 2: one trial of the scenario with every robot's
 /// hormone secreting by the genome.
@@ -268,6 +269,12 @@ fn start(dir: &Path, a: &Settings, threads: usize) -> Result<(Run, RunFile, Scen
         ..Config::default()
     };
     ensure_dir(dir)?;
+    // The run folder keeps its own copy of a named flat table, so that a resumed
+    // run reads the same table wherever the scenario file was.
+    if let Some(table) = &scenario.flat {
+        write_atomic(&dir.join(FLAT_TABLE_FILE), table.to_toml().as_bytes())?;
+        scenario.flat_calibration = Some(FLAT_TABLE_FILE.to_string());
+    }
     write_atomic(&dir.join(SCENARIO_FILE), scenario.to_toml().as_bytes())?;
     let file = RunFile {
         version: env!("CARGO_PKG_VERSION").to_string(),
