@@ -149,7 +149,8 @@ fn the_flat_calibration_survives_a_write_and_a_read() {
 }
 
 /// The shipped table against a short fresh 3D measurement of the cells the
-/// corridor uses: a 9- and a 15-module chain on flat floor and at the 4 cm wall.
+/// corridor uses, over three seeds: a 9- and a 15-module chain's median speed on
+/// flat floor, and whether most of them cross the 4 cm wall.
 #[test]
 fn the_shipped_flat_table_matches_a_fresh_3d_measurement() {
     let s = Scenario::corridor();
@@ -161,18 +162,26 @@ fn the_shipped_flat_table_matches_a_fresh_3d_measurement() {
         .find(|w| w.kind == WallKind::Low)
         .unwrap()
         .height;
+    let seeds = [1, 2, 3];
     for n in [9, 15] {
-        let speed = climb(&s, n, 0.0, 1, 30.0).speed;
-        let shipped = table.speed(n);
+        let mut speeds: Vec<f64> = seeds
+            .iter()
+            .map(|&k| climb(&s, n, 0.0, k, 30.0).speed)
+            .collect();
+        speeds.sort_by(f64::total_cmp);
+        let (speed, shipped) = (speeds[1], table.speed(n));
         assert!(
             (speed - shipped).abs() <= 0.2 * shipped,
-            "{n} modules crawl at {speed:.3} m/s, the table says {shipped:.3}"
+            "{n} modules crawl at a median {speed:.3} m/s, the table says {shipped:.3}"
         );
-        let crossed = climb(&s, n, height, 1, 90.0).crossed;
+        let crossed = seeds
+            .iter()
+            .filter(|&&k| climb(&s, n, height, k, 90.0).crossed)
+            .count();
         assert_eq!(
-            crossed,
+            2 * crossed > seeds.len(),
             table.hold(n, height).is_some(),
-            "{n} modules at {height} m: 3D and the table disagree on climbing"
+            "{n} modules at {height} m: {crossed} of 3 seeds crossed in 3D, against the table"
         );
     }
 }

@@ -145,6 +145,8 @@ struct Disc {
     /// Commanded rim speeds, m/s.
     left: f64,
     right: f64,
+    /// Where the disc stood before the last step: `(x, y, heading)`.
+    before: (f64, f64, f64),
     /// Rim speeds that the disc's actual motion in the last step implies, as
     /// encoders on wheels that do not slip would read them: a robot pushing
     /// against a wall reads 0, so its odometry does not run away.
@@ -203,6 +205,7 @@ impl Flat {
                     heading,
                     left: 0.0,
                     right: 0.0,
+                    before: (x, y, heading),
                     measured: (0.0, 0.0),
                     pitch: 0.0,
                     front: None,
@@ -479,20 +482,24 @@ impl Flat {
         }
     }
 
-    /// The nearest hit along a ray from `(x, y)` in direction `(c, s)` within
-    /// `range`, among the `discs` and `walls` given.
+    /// The nearest hit along a ray of robot `me` from `(x, y)` in direction
+    /// `(c, s)` within `range`: among the `discs` given, and the walls taller
+    /// than the ray that `me` is not being carried over.
     fn cast(
         &self,
         (x, y): (f64, f64),
         (c, s): (f64, f64),
         range: f64,
+        me: usize,
         discs: &[usize],
-        walls: &[usize],
     ) -> Option<f64> {
         let mut best = range;
         let mut hit = false;
-        for &w in walls {
-            if let Some(t) = ray_box(x, y, c, s, &self.walls[w])
+        for (w, wall) in self.walls.iter().enumerate() {
+            if wall.height <= self.radius || !self.blocks(me, w) {
+                continue;
+            }
+            if let Some(t) = ray_box(x, y, c, s, wall)
                 && t <= best
             {
                 best = t;
@@ -648,8 +655,9 @@ impl Engine for Flat {
     }
 
     fn step(&mut self) {
-        let before: Vec<(f64, f64, f64)> =
-            self.discs.iter().map(|d| (d.x, d.y, d.heading)).collect();
+        for d in &mut self.discs {
+            d.before = (d.x, d.y, d.heading);
+        }
         let bodies = self.bodies();
         for body in &bodies {
             self.drive(body);
@@ -657,7 +665,8 @@ impl Engine for Flat {
         self.climb(&bodies);
         self.resolve_contacts(&bodies);
         let half = self.track / 2.0;
-        for (d, (x, y, heading)) in self.discs.iter_mut().zip(before) {
+        for d in &mut self.discs {
+            let (x, y, heading) = d.before;
             let forward = ((d.x - x) * heading.cos() + (d.y - y) * heading.sin()) / self.dt;
             let turn = crate::robot::wrap_angle(d.heading - heading) / self.dt;
             d.measured = (forward - turn * half, forward + turn * half);
@@ -676,8 +685,8 @@ impl Engine for Flat {
     }
 
     // Rays are level at the shell's centre height: walls lower than that pass
-    // under them. What any ray can touch lies within the range plus two radii of
-    // the centre, so it is gathered once for all four.
+    // under them. The discs any ray can touch lie within the range plus two radii
+    // of the centre, so they are gathered once for all four.
     fn ir(&self, i: usize, out: &mut [Option<f64>]) {
         let d = &self.discs[i];
         let reach = self.ir_range + 2.0 * self.radius;
@@ -688,21 +697,10 @@ impl Engine for Flat {
             .filter(|&j| j != i)
             .filter(|&j| (self.discs[j].x - d.x).hypot(self.discs[j].y - d.y) <= reach)
             .collect();
-        let walls: Vec<usize> = (0..self.walls.len())
-            .filter(|&w| {
-                let b = &self.walls[w];
-                b.height > self.radius
-                    && self.blocks(i, w)
-                    && d.x > b.x_min - reach
-                    && d.x < b.x_max + reach
-                    && d.y > b.y_min - reach
-                    && d.y < b.y_max + reach
-            })
-            .collect();
         for (angle, slot) in self.ir_angles.iter().zip(out.iter_mut()) {
             let (s, c) = (d.heading + angle).sin_cos();
             let origin = (d.x + self.radius * c, d.y + self.radius * s);
-            *slot = self.cast(origin, (c, s), self.ir_range, &discs, &walls);
+            *slot = self.cast(origin, (c, s), self.ir_range, i, &discs);
         }
     }
 

@@ -717,11 +717,9 @@ impl Docking {
                 (Role::Waiting(w), None)
             }
             WaitStage::LeadingOut { until } => {
-                if p.time >= until {
-                    w.stage = WaitStage::Facing { lead_out: false };
-                } else if self.blocked_ahead(p) {
-                    // The way east is blocked: this is where the Snakebot is
-                    // needed, so the chain grows here, where the swarm has piled up.
+                // A way east that is blocked is where the Snakebot is needed: the
+                // chain grows there, where the swarm has piled up.
+                if p.time >= until || self.blocked_ahead(p) {
                     w.stage = WaitStage::Facing { lead_out: false };
                 } else {
                     // Turn away from the nearer side that an IR ray sees; with
