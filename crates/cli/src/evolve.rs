@@ -91,7 +91,7 @@ pub struct Settings {
 
 /// What `run.json` holds: the settings a resumed run needs, and the results.
 #[derive(Clone, Serialize, Deserialize)]
-struct RunFile {
+pub struct RunFile {
     version: String,
     scenario: String,
     trial_seconds: f64,
@@ -298,8 +298,7 @@ fn resume(dir: &Path) -> Result<(Run, RunFile, Scenario)> {
     let path = dir.join(RUN_FILE);
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("cannot read {}", path.display()))?;
-    let file: RunFile = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a run file", path.display()))?;
+    let file = parse_run_file(&text, &path)?;
     let scenario = Scenario::from_file(&dir.join(SCENARIO_FILE))?;
     // Stopped before its first generation was checkpointed: nothing is lost by
     // starting that run again from its saved settings.
@@ -313,6 +312,17 @@ fn resume(dir: &Path) -> Result<(Run, RunFile, Scenario)> {
         )?
     };
     Ok((run, file, scenario))
+}
+
+/// Parses `run.json` and checks the settings a resumed run would start from;
+/// `path` names it in errors.
+pub fn parse_run_file(text: &str, path: &Path) -> Result<RunFile> {
+    let file: RunFile = serde_json::from_str(text)
+        .with_context(|| format!("{}: not a run file", path.display()))?;
+    file.gp
+        .validate()
+        .with_context(|| format!("{}: the `gp` settings", path.display()))?;
+    Ok(file)
 }
 
 fn write_run_file(dir: &Path, file: &RunFile, run: &Run) -> Result<()> {

@@ -2,10 +2,12 @@
 
 mod bench;
 mod calibrate;
+mod check;
 mod climb;
 mod evaluate;
 mod evolve;
 mod experiment;
+mod fuzz;
 mod genome;
 mod gp;
 mod output;
@@ -36,6 +38,10 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Measure the pheromone levels robots sense, to tune the pheromone parameters.
     Calibrate(calibrate::CalibrateArgs),
+    /// A physics sanity sweep: the mission on many seeds, watched for poses that are
+    /// not numbers, shells in walls, robots out of the arena, docks beyond the yaw
+    /// limit and panics.
+    Check(check::CheckArgs),
     /// The climbing table: which Snakebot lengths cross which low walls.
     Climb(climb::ClimbArgs),
     /// Evolve the impatience rule by genetic programming (§5, Table 3).
@@ -49,6 +55,10 @@ enum Command {
     Experiment(experiment::ExperimentCommand),
     /// Draw the fitness convergence of an evolution, or of many (Figure 6).
     Plot(plot::PlotArgs),
+    /// Mutate example files and feed them to every reader of user files, counting
+    /// panics, slow cases and errors that do not name the file (scripts/fuzz).
+    #[command(hide = true)]
+    Fuzz(fuzz::FuzzArgs),
     /// The genetic programming engine on standard problems.
     #[command(subcommand)]
     Gp(gp::GpCommand),
@@ -87,10 +97,12 @@ fn main() -> ExitCode {
         }
         Command::Bench(args) => bench::bench(args),
         Command::Calibrate(args) => calibrate::calibrate(args),
+        Command::Check(args) => check::check(args),
         Command::Climb(args) => climb::climb_table(args),
         Command::Evaluate(args) => evaluate::evaluate(args),
         Command::Evolve(args) => evolve::evolve(args),
         Command::Experiment(command) => experiment::experiment(command),
+        Command::Fuzz(args) => fuzz::fuzz(args),
         Command::Genome(args) => genome::genome(args),
         Command::Gp(command) => gp::gp(command),
         Command::Plot(args) => plot::plot(args),

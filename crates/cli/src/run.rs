@@ -10,7 +10,7 @@ use serde::Serialize;
 use snakeswarm_sim::robot::{GenomeRule, Rule};
 use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::scenario::EngineKind;
-use snakeswarm_sim::{Outcome, World};
+use snakeswarm_sim::{Outcome, Scenario, World};
 
 use crate::output::{ensure_dir, load_scenario_on, progress_bar, write_atomic};
 
@@ -52,23 +52,21 @@ pub struct RunArgs {
     json: bool,
 }
 
-/// What `--controller` names.
-pub enum Controller {
-    /// A built-in controller.
-    Kind(ControllerKind),
-    /// The hormone controller with an evolved rule from a genome file.
-    Evolved(Rule),
-}
-
-/// Reads a `--controller` value: a built-in name, or a genome file.
-pub fn controller(value: &str) -> Result<Controller> {
+/// Puts the controller a `--controller` value names into `scenario`: a built-in
+/// name, or a genome file whose evolved rule the hormone controller runs (returned).
+pub fn set_controller(scenario: &mut Scenario, value: Option<&str>) -> Result<Option<Rule>> {
+    let Some(value) = value else {
+        return Ok(None);
+    };
     if let Ok(kind) = value.parse::<ControllerKind>() {
-        return Ok(Controller::Kind(kind));
+        scenario.controller = kind;
+        return Ok(None);
     }
     let path = std::path::Path::new(value);
     if value.ends_with(".xml") || path.is_file() {
         let rule = GenomeRule::from_file(path)?;
-        return Ok(Controller::Evolved(Rule::Custom(Arc::new(rule))));
+        scenario.controller = ControllerKind::Hormone;
+        return Ok(Some(Rule::Custom(Arc::new(rule))));
     }
     bail!(
         "--controller: unknown controller `{value}` (known: hormone, swarm, assemble, or a genome .xml file)"
@@ -87,19 +85,7 @@ struct Summary {
 /// Runs `snakeswarm run`.
 pub fn run(args: RunArgs) -> Result<()> {
     let mut scenario = load_scenario_on(&args.scenario, args.engine)?;
-    let rule = match &args.controller {
-        Some(c) => match controller(c)? {
-            Controller::Kind(kind) => {
-                scenario.controller = kind;
-                None
-            }
-            Controller::Evolved(rule) => {
-                scenario.controller = ControllerKind::Hormone;
-                Some(rule)
-            }
-        },
-        None => None,
-    };
+    let rule = set_controller(&mut scenario, args.controller.as_deref())?;
     if let Some(h) = args.heads {
         if h == 0 {
             bail!("--heads must be at least 1");

@@ -519,3 +519,52 @@ fn calibrate_flat_writes_a_table_that_a_flat_run_uses() {
         "{summary}"
     );
 }
+
+#[test]
+fn the_sanity_sweep_finds_nothing_wrong_in_the_first_200_seconds_of_five_seeds() {
+    let o = snakeswarm(&["check", "--seeds", "5", "--seconds", "200", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(report["seeds"], 5);
+    assert_eq!(report["trials"].as_array().unwrap().len(), 5);
+    for key in [
+        "nan_poses",
+        "wall_penetrations",
+        "escaped",
+        "yaw_violations",
+        "panics",
+    ] {
+        assert_eq!(report[key], 0, "{key}: {}", report["trials"]);
+    }
+    // Docks have formed by 200 s, so the yaw was really measured.
+    assert!(report["max_dock_yaw_deg"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn the_fuzzer_gets_through_the_shipped_examples_without_a_panic() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let findings = temp_dir("fuzz");
+    let file = |p: &str| format!("{root}/{p}");
+    let o = snakeswarm(&[
+        "fuzz",
+        "--cases",
+        "3000",
+        "--findings",
+        findings.to_str().unwrap(),
+        &file("genomes/hand_written.xml"),
+        &file("crates/cli/tests/data/evolve/checkpoint.json"),
+        &file("crates/cli/tests/data/evolve/run.json"),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(stdout.lines().last(), Some("fuzz: 3000 cases, 0 panics"));
+    // Every reader was reached, and some mutants got past it.
+    for reader in ["scenario", "flat table", "genome", "checkpoint", "run file"] {
+        assert!(stdout.contains(&format!("{reader} ")), "{reader}: {stdout}");
+    }
+    assert!(!stdout.contains("(0 accepted)"), "{stdout}");
+}

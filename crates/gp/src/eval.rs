@@ -32,9 +32,6 @@ use thiserror::Error;
 use crate::primitives::PrimitiveSet;
 use crate::tree::{Node, Tree};
 
-/// Names of the built-in arithmetic functions, all of arity 2.
-pub const ARITHMETIC_FUNCTIONS: [&str; 4] = ["add", "sub", "mul", "div"];
-
 /// Denominators smaller than this in magnitude make `div` return 1.
 pub const DIV_EPSILON: f64 = 1e-10;
 

@@ -333,53 +333,7 @@ impl Run {
     pub fn resume(dir: &Path) -> Result<Run, RunError> {
         let path = dir.join(CHECKPOINT_FILE);
         let bytes = fs::read(&path).map_err(io_err(&path))?;
-        #[derive(Deserialize)]
-        struct Header {
-            format: u32,
-        }
-        let header: Header =
-            serde_json::from_slice(&bytes).map_err(|source| CheckpointError::Json {
-                path: path.clone(),
-                source,
-            })?;
-        if header.format != CHECKPOINT_FORMAT {
-            return Err(CheckpointError::Version {
-                path,
-                found: header.format,
-                expected: CHECKPOINT_FORMAT,
-            }
-            .into());
-        }
-        let state: State =
-            serde_json::from_slice(&bytes).map_err(|source| CheckpointError::Json {
-                path: path.clone(),
-                source,
-            })?;
-        let inconsistent = |reason: String| CheckpointError::Inconsistent {
-            path: path.clone(),
-            reason,
-        };
-        state
-            .config
-            .validate()
-            .map_err(|e| inconsistent(e.to_string()))?;
-        state
-            .primitives
-            .validate()
-            .map_err(|e| inconsistent(e.to_string()))?;
-        if state.population.len() != state.evaluations.len()
-            || state.logbook.len() != state.generation
-            || (state.generation > 0 && state.population.len() != state.config.population)
-        {
-            return Err(inconsistent("population, evaluations and logbook disagree".into()).into());
-        }
-        for g in &state.population {
-            if g.trees.len() != state.config.tree_names.len() {
-                return Err(inconsistent("a genome has the wrong number of trees".into()).into());
-            }
-            g.validate(&state.primitives, &state.config.operators.limits)
-                .map_err(|e| inconsistent(e.to_string()))?;
-        }
+        let state = read_checkpoint(&bytes, &path)?;
         fs::create_dir_all(dir.join("best")).map_err(io_err(dir))?;
         write_atomic(
             &dir.join(LOGBOOK_FILE),
@@ -391,6 +345,12 @@ impl Run {
             dir: Some(dir.to_path_buf()),
             session_start: Instant::now(),
         })
+    }
+
+    /// Checks a checkpoint's bytes as [`Run::resume`] does, without touching the
+    /// disk; `path` names it in errors. For tools that vet or fuzz checkpoints.
+    pub fn check_checkpoint(bytes: &[u8], path: &Path) -> Result<(), RunError> {
+        read_checkpoint(bytes, path).map(|_| ())
     }
 
     /// The configuration.
@@ -784,3 +744,54 @@ impl Run {
 
 /// A progress callback that ignores progress.
 pub fn no_progress(_: Progress) {}
+
+/// Parses a checkpoint and checks that it is one a run can go on from.
+fn read_checkpoint(bytes: &[u8], path: &Path) -> Result<State, RunError> {
+    let path = path.to_path_buf();
+    #[derive(Deserialize)]
+    struct Header {
+        format: u32,
+    }
+    let header: Header = serde_json::from_slice(bytes).map_err(|source| CheckpointError::Json {
+        path: path.clone(),
+        source,
+    })?;
+    if header.format != CHECKPOINT_FORMAT {
+        return Err(CheckpointError::Version {
+            path,
+            found: header.format,
+            expected: CHECKPOINT_FORMAT,
+        }
+        .into());
+    }
+    let state: State = serde_json::from_slice(bytes).map_err(|source| CheckpointError::Json {
+        path: path.clone(),
+        source,
+    })?;
+    let inconsistent = |reason: String| CheckpointError::Inconsistent {
+        path: path.clone(),
+        reason,
+    };
+    state
+        .config
+        .validate()
+        .map_err(|e| inconsistent(e.to_string()))?;
+    state
+        .primitives
+        .validate()
+        .map_err(|e| inconsistent(e.to_string()))?;
+    if state.population.len() != state.evaluations.len()
+        || state.logbook.len() != state.generation
+        || (state.generation > 0 && state.population.len() != state.config.population)
+    {
+        return Err(inconsistent("population, evaluations and logbook disagree".into()).into());
+    }
+    for g in &state.population {
+        if g.trees.len() != state.config.tree_names.len() {
+            return Err(inconsistent("a genome has the wrong number of trees".into()).into());
+        }
+        g.validate(&state.primitives, &state.config.operators.limits)
+            .map_err(|e| inconsistent(e.to_string()))?;
+    }
+    Ok(state)
+}

@@ -124,3 +124,66 @@ pub fn ramped_half_and_half<R: Rng + ?Sized>(
     }
     out
 }
+
+// Drawing nodes lives here, with the random trees, so that the primitive set
+// stays a description that knows nothing of trees.
+impl PrimitiveSet {
+    /// The function node for function `id`.
+    pub fn function_node(&self, id: usize) -> Node {
+        Node::Func {
+            id: id as u16,
+            arity: self.functions()[id].arity,
+        }
+    }
+
+    /// A uniformly chosen function with arity > 0. Panics if there is none
+    /// (callers check [`PrimitiveSet::has_internal`]).
+    pub fn random_internal<R: Rng + ?Sized>(&self, rng: &mut R) -> Node {
+        let k = rng.random_range(0..self.internal_count());
+        let id = self
+            .functions()
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| f.arity > 0)
+            .nth(k)
+            .map(|(i, _)| i)
+            .expect("k < internal count");
+        self.function_node(id)
+    }
+
+    /// A uniformly chosen leaf; a constant gets a freshly drawn value.
+    pub fn random_leaf<R: Rng + ?Sized>(&self, rng: &mut R) -> Node {
+        let mut k = rng.random_range(0..self.leaf_count());
+        for (i, f) in self.functions().iter().enumerate() {
+            if f.arity == 0 {
+                if k == 0 {
+                    return self.function_node(i);
+                }
+                k -= 1;
+            }
+        }
+        if k < self.variables().len() {
+            return Node::Var(k as u16);
+        }
+        k -= self.variables().len();
+        if k < self.ercs().len() {
+            return Node::Const {
+                erc: k as u16,
+                value: self.ercs()[k].sample(rng),
+            };
+        }
+        Node::Random
+    }
+
+    /// Chooses among internal functions and leaves with equal weight per
+    /// primitive, as the grow method does.
+    pub(crate) fn random_any<R: Rng + ?Sized>(&self, rng: &mut R) -> Node {
+        let internal = self.internal_count();
+        let k = rng.random_range(0..internal + self.leaf_count());
+        if k < internal {
+            self.random_internal(rng)
+        } else {
+            self.random_leaf(rng)
+        }
+    }
+}

@@ -11,7 +11,8 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::tree::Node;
+/// Names of the built-in arithmetic functions, all of arity 2.
+pub const ARITHMETIC_FUNCTIONS: [&str; 4] = ["add", "sub", "mul", "div"];
 
 /// Element names the XML genome format reserves for its own structure.
 pub const RESERVED_NAMES: [&str; 5] = ["genome", "tree", "var", "const", "random"];
@@ -197,7 +198,7 @@ impl PrimitiveSet {
         random_terminal: bool,
     ) -> Result<Self, PrimitiveError> {
         Self::new(
-            crate::eval::ARITHMETIC_FUNCTIONS
+            ARITHMETIC_FUNCTIONS
                 .iter()
                 .map(|n| Function::new(*n, 2))
                 .collect(),
@@ -300,15 +301,7 @@ impl PrimitiveSet {
         self.ercs.iter().position(|e| e.name == name)
     }
 
-    /// The function node for function `id`.
-    pub fn function_node(&self, id: usize) -> Node {
-        Node::Func {
-            id: id as u16,
-            arity: self.functions[id].arity,
-        }
-    }
-
-    fn internal_count(&self) -> usize {
+    pub(crate) fn internal_count(&self) -> usize {
         self.functions.iter().filter(|f| f.arity > 0).count()
     }
 
@@ -325,78 +318,11 @@ impl PrimitiveSet {
         self.internal_count() > 0
     }
 
-    /// A uniformly chosen function with arity > 0. Panics if there is none
-    /// (callers check [`PrimitiveSet::has_internal`]).
-    pub fn random_internal<R: Rng + ?Sized>(&self, rng: &mut R) -> Node {
-        let k = rng.random_range(0..self.internal_count());
-        let id = self
-            .functions
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| f.arity > 0)
-            .nth(k)
-            .map(|(i, _)| i)
-            .expect("k < internal count");
-        self.function_node(id)
-    }
-
-    /// A uniformly chosen leaf; a constant gets a freshly drawn value.
-    pub fn random_leaf<R: Rng + ?Sized>(&self, rng: &mut R) -> Node {
-        let mut k = rng.random_range(0..self.leaf_count());
-        for (i, f) in self.functions.iter().enumerate() {
-            if f.arity == 0 {
-                if k == 0 {
-                    return self.function_node(i);
-                }
-                k -= 1;
-            }
-        }
-        if k < self.variables.len() {
-            return Node::Var(k as u16);
-        }
-        k -= self.variables.len();
-        if k < self.ercs.len() {
-            return Node::Const {
-                erc: k as u16,
-                value: self.ercs[k].sample(rng),
-            };
-        }
-        Node::Random
-    }
-
-    /// Chooses among internal functions and leaves with equal weight per
-    /// primitive, as the grow method does.
-    pub(crate) fn random_any<R: Rng + ?Sized>(&self, rng: &mut R) -> Node {
-        let internal = self.internal_count();
-        let k = rng.random_range(0..internal + self.leaf_count());
-        if k < internal {
-            self.random_internal(rng)
-        } else {
-            self.random_leaf(rng)
-        }
-    }
-
     /// Ids of functions other than `id` that share its arity (point mutation's choices).
     pub(crate) fn same_arity_alternatives(&self, id: usize) -> Vec<usize> {
         let arity = self.functions[id].arity;
         (0..self.functions.len())
             .filter(|&i| i != id && self.functions[i].arity == arity)
             .collect()
-    }
-
-    /// Whether `node` refers to primitives this set has (with a constant in range).
-    pub fn accepts(&self, node: &Node) -> bool {
-        match *node {
-            Node::Func { id, arity } => self
-                .functions
-                .get(id as usize)
-                .is_some_and(|f| f.arity == arity),
-            Node::Var(i) => (i as usize) < self.variables.len(),
-            Node::Const { erc, value } => self
-                .ercs
-                .get(erc as usize)
-                .is_some_and(|e| e.contains(value)),
-            Node::Random => self.random_terminal,
-        }
     }
 }

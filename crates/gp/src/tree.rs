@@ -406,6 +406,25 @@ impl Genome {
     }
 }
 
+// Here rather than in primitives.rs, so that the primitive set knows nothing of trees.
+impl PrimitiveSet {
+    /// Whether `node` refers to primitives this set has (with a constant in range).
+    pub fn accepts(&self, node: &Node) -> bool {
+        match *node {
+            Node::Func { id, arity } => self
+                .functions()
+                .get(id as usize)
+                .is_some_and(|f| f.arity == arity),
+            Node::Var(i) => (i as usize) < self.variables().len(),
+            Node::Const { erc, value } => self
+                .ercs()
+                .get(erc as usize)
+                .is_some_and(|e| e.contains(value)),
+            Node::Random => self.has_random_terminal(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

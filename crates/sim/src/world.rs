@@ -31,6 +31,9 @@ pub struct RobotView {
     pub module: Option<(usize, usize)>,
     /// What its brain is doing within its state.
     pub activity: &'static str,
+    /// Yaw, radians, of this robot relative to the one its front connector holds:
+    /// what the dock's yaw lock should keep at zero.
+    pub dock_yaw: Option<f64>,
 }
 
 /// Everything that changes during a trial. Built from a shared, immutable
@@ -288,12 +291,14 @@ impl World {
         let time = self.time();
         for i in 0..self.bodies.robot_count() {
             let pose = self.bodies.pose(i);
+            let dock_yaw = self.bodies.dock_yaw(i);
             self.robots.push(RobotView {
                 pose,
                 state: self.brains[i].state(),
                 docked_to: self.bodies.front_partner(i),
                 module: self.brains[i].chain().zip(self.brains[i].module_id()),
                 activity: self.brains[i].activity(),
+                dock_yaw,
             });
             let docked =
                 self.bodies.front_partner(i).is_some() || self.bodies.rear_partner(i).is_some();
@@ -301,7 +306,7 @@ impl World {
             if self.brains[i].state() == State::Snakebot {
                 self.metrics.observe_snakebot_roll(i, pose.roll);
             }
-            if let Some(yaw) = self.bodies.dock_yaw(i) {
+            if let Some(yaw) = dock_yaw {
                 self.metrics.observe_dock_yaw(yaw);
             }
             if self.steps > 0 {

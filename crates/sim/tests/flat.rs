@@ -117,7 +117,9 @@ fn flat_docks_are_rigid_and_low_walls_stop_short_chains() {
             flat.step();
             for k in 1..n {
                 assert_eq!(flat.dock_yaw(k), Some(0.0));
-                let gap = common::distance(flat.pose(k).position, flat.pose(k - 1).position);
+                // In the floor plane: a module carried over a wall rides on its top.
+                let ([x0, y0, _], [x1, y1, _]) = (flat.pose(k).position, flat.pose(k - 1).position);
+                let gap = (x1 - x0).hypot(y1 - y0);
                 assert!(
                     (gap - d).abs() < 1e-9,
                     "{n} modules: a dock stretched to {gap}"

@@ -676,8 +676,17 @@ impl Engine for Flat {
 
     fn pose(&self, i: usize) -> Pose {
         let d = &self.discs[i];
+        // A disc being carried over a low wall rides on its top, as in 3D.
+        let on = d.passing.map_or(0.0, |(w, _)| {
+            let wall = &self.walls[w];
+            if wall.distance(d.x, d.y) < self.radius {
+                wall.height
+            } else {
+                0.0
+            }
+        });
         Pose {
-            position: [d.x, d.y, self.radius],
+            position: [d.x, d.y, self.radius + on],
             heading: d.heading,
             tilt: 0.0,
             roll: 0.0,

@@ -61,6 +61,10 @@ impl Rapier3d {
         // wheel pivoting on its contact point, and so a robot turning on the spot.
         world.integration_parameters.friction_model = FrictionModel::Coulomb;
         world.integration_parameters.num_internal_pgs_iterations = p.pgs_iterations;
+        world
+            .integration_parameters
+            .static_contact_softness
+            .natural_frequency = p.wall_contact_hz as f32;
 
         let ground = world.insert_body(RigidBodyBuilder::fixed());
         let fixed = |b: ColliderBuilder| {

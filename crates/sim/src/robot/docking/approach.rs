@@ -1,0 +1,311 @@
+//! The docker's drive to the waiting robot's rear connector: localise it by
+//! trilateration, reach a standoff point behind it, align and close in.
+
+use super::*;
+
+/// A docker's drive to the waiting robot's rear connector.
+#[derive(Clone, Debug)]
+pub(super) struct Approach {
+    pub(super) chain: RobotId,
+    pub(super) waiter: RobotId,
+    /// The waiting robot's heading, from its guides.
+    pub(super) heading: f64,
+    /// Modules in the waiting robot's chain, to steer round it.
+    pub(super) chain_size: usize,
+    pub(super) samples: Trilateration,
+    /// The waiting robot's centre in this robot's odometry frame, once trusted.
+    pub(super) target: Option<[f64; 2]>,
+    pub(super) last_range: Option<f64>,
+    pub(super) stage: Stage,
+    pub(super) heard: f64,
+    pub(super) next_keepalive: f64,
+    pub(super) docked_since: Option<f64>,
+    /// Steering round an obstacle: turn direction, end of the turn, end of the
+    /// straight run past it.
+    pub(super) detour: Option<(f64, f64, f64)>,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Stage {
+    /// Driving an S-shaped path to give the trilateration a baseline.
+    Localising { since: f64 },
+    /// Driving to the standoff point behind the waiting robot.
+    ToStandoff,
+    /// At the standoff point, turning to the waiting robot's heading.
+    Align,
+    /// Creeping straight in with the connector on; the best range so far and when.
+    Final { since: f64, best: f64, best_at: f64 },
+    /// Reversing away after a missed dock, until the given time.
+    BackOff { until: f64 },
+}
+
+/// Creeping speed of the final straight approach, m/s: slow enough for the IR
+/// centring to act; the electromagnet's 3 cm reach forgives the rest.
+pub(super) const CREEP: f64 = 0.1;
+/// Speed over the last 5 cm to the standoff point, m/s.
+pub(super) const ARRIVE: f64 = 0.08;
+/// Lateral clearance kept from the waiting chain's axis when steering round it, metres.
+pub(super) const CHAIN_CLEARANCE: f64 = 0.10;
+
+impl Approach {
+    pub(super) fn new(chain: RobotId, waiter: RobotId, heading: f64, time: f64) -> Self {
+        Self {
+            chain,
+            waiter,
+            heading,
+            chain_size: 1,
+            samples: Trilateration::new(40, 0.01),
+            target: None,
+            last_range: None,
+            stage: Stage::Localising { since: time },
+            heard: time,
+            next_keepalive: time,
+            docked_since: None,
+            detour: None,
+        }
+    }
+
+    pub(super) fn axis(&self) -> ([f64; 2], [f64; 2]) {
+        let u = [self.heading.cos(), self.heading.sin()];
+        (u, [-u[1], u[0]])
+    }
+
+    /// The docked position: one diameter behind the waiting robot's centre.
+    pub(super) fn dock_point(&self, params: &DockingParams, target: [f64; 2]) -> [f64; 2] {
+        let (u, _) = self.axis();
+        sub(target, scale(u, params.diameter))
+    }
+
+    pub(super) fn standoff_point(&self, params: &DockingParams, target: [f64; 2]) -> [f64; 2] {
+        let (u, _) = self.axis();
+        sub(target, scale(u, params.diameter + params.spec.standoff))
+    }
+
+    pub(super) fn drive(&mut self, params: &DockingParams, p: &Perception, a: &mut Actuation) {
+        a.front_connector = false;
+        if p.front_docked {
+            self.docked_since.get_or_insert(p.time);
+            hold_still(a, true);
+            return;
+        }
+        self.docked_since = None;
+        if let Some(t) = self.samples.estimate() {
+            self.target = Some(t);
+        }
+        let me = p.odometry;
+        let stage = self.stage;
+        self.stage = match (stage, self.target) {
+            (Stage::Localising { since }, None) => {
+                // Alternate arcs every 3 s: an S path, never a straight line.
+                let side = if ((p.time - since) / 3.0).floor() as i64 % 2 == 0 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                self.avoiding_or(params, p, a, |a| set_wheels(a, params, 0.1, 1.0 * side));
+                stage
+            }
+            (Stage::Localising { .. }, Some(_)) => Stage::ToStandoff,
+            (_, None) => Stage::Localising { since: p.time },
+            (Stage::ToStandoff, Some(t)) => self.drive_to_standoff(params, p, a, t),
+            (Stage::Align, Some(t)) => {
+                if distance(me, self.standoff_point(params, t)) > 0.03 {
+                    Stage::ToStandoff
+                } else {
+                    let error = wrap_angle(self.heading - p.heading);
+                    set_wheels(a, params, 0.0, (4.0 * error).clamp(-1.5, 1.5));
+                    if error.abs() < 5f64.to_radians() {
+                        Stage::Final {
+                            since: p.time,
+                            best: f64::INFINITY,
+                            best_at: p.time,
+                        }
+                    } else {
+                        Stage::Align
+                    }
+                }
+            }
+            (
+                Stage::Final {
+                    since,
+                    best,
+                    best_at,
+                },
+                Some(t),
+            ) => self.final_approach(params, p, a, t, since, best, best_at),
+            (Stage::BackOff { until }, Some(_)) => {
+                set_wheels(a, params, -0.05, 0.0);
+                if p.time >= until {
+                    Stage::ToStandoff
+                } else {
+                    stage
+                }
+            }
+        };
+    }
+
+    /// Drives round the waiting chain (planned) and round anything else the IR rays
+    /// see (reactive) to the standoff point.
+    pub(super) fn drive_to_standoff(
+        &mut self,
+        params: &DockingParams,
+        p: &Perception,
+        a: &mut Actuation,
+        target: [f64; 2],
+    ) -> Stage {
+        let standoff = self.standoff_point(params, target);
+        if distance(p.odometry, standoff) < 0.01 {
+            a.left = 0.0;
+            a.right = 0.0;
+            return Stage::Align;
+        }
+        let waypoint = self.waypoint(params, p.odometry, target);
+        let near_goal = distance(p.odometry, standoff) < 0.05;
+        let speed = if near_goal { ARRIVE } else { params.max_speed };
+        self.avoiding_or(params, p, a, |a| go_to(a, params, p, waypoint, speed));
+        Stage::ToStandoff
+    }
+
+    /// The next point to drive to: the standoff point when the way is clear of the
+    /// chain, else the corner beside and behind the chain on this robot's side, else
+    /// a point straight out to that side.
+    pub(super) fn waypoint(
+        &self,
+        params: &DockingParams,
+        me: [f64; 2],
+        target: [f64; 2],
+    ) -> [f64; 2] {
+        let standoff = self.standoff_point(params, target);
+        let (u, n) = self.axis();
+        let length = (self.chain_size.max(1) - 1) as f64 * params.diameter;
+        let chain = (target, add(target, scale(u, length)));
+        let reach = params.diameter + CHAIN_CLEARANCE * 0.5;
+        let blocked = |to: [f64; 2]| segment_distance((me, to), chain) < reach;
+        if !blocked(standoff) {
+            return standoff;
+        }
+        let offset = sub(me, target);
+        let side = if dot(offset, n) >= 0.0 { 1.0 } else { -1.0 };
+        let out = params.diameter + CHAIN_CLEARANCE;
+        let corner = add(standoff, scale(n, side * out));
+        if !blocked(corner) {
+            return corner;
+        }
+        let along = dot(offset, u);
+        add(target, add(scale(u, along), scale(n, side * (out + 0.02))))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn final_approach(
+        &mut self,
+        params: &DockingParams,
+        p: &Perception,
+        a: &mut Actuation,
+        target: [f64; 2],
+        since: f64,
+        mut best: f64,
+        mut best_at: f64,
+    ) -> Stage {
+        let (u, n) = self.axis();
+        let rel = sub(p.odometry, self.dock_point(params, target));
+        let (behind, lateral) = (-dot(rel, u), dot(rel, n));
+        let range = self.last_range.unwrap_or(f64::INFINITY);
+        if range < best - 0.003 {
+            best = range;
+            best_at = p.time;
+        }
+        let overshot = behind < -0.015;
+        let off_line = lateral.abs() > 0.04;
+        let stalled = p.time - best_at > 3.0;
+        let too_long = p.time - since > 2.0 * (params.spec.standoff + 0.05) / CREEP;
+        if overshot || off_line || stalled || too_long {
+            return Stage::BackOff {
+                until: p.time + 1.5,
+            };
+        }
+        // Aim back onto the line behind the rear connector, then refine with the two
+        // central IR rays, which see the waiting robot's shell near the end.
+        let correction = (-lateral).atan2(behind.max(0.05)).clamp(-0.3, 0.3);
+        let mut turn = 4.0 * wrap_angle(self.heading + correction - p.heading);
+        turn += self.ir_centring(params, p);
+        a.front_connector = true;
+        set_wheels(a, params, CREEP, turn.clamp(-1.0, 1.0));
+        Stage::Final {
+            since,
+            best,
+            best_at,
+        }
+    }
+
+    /// A turn rate toward the side whose central IR ray sees the target nearer.
+    pub(super) fn ir_centring(&self, params: &DockingParams, p: &Perception) -> f64 {
+        let central = |left: bool| {
+            params
+                .ir_angles
+                .iter()
+                .zip(p.ir)
+                .filter(|(angle, _)| angle.abs() < 0.35 && (**angle > 0.0) == left)
+                .filter_map(|(_, d)| *d)
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (left, right) = (central(true), central(false));
+        if left.is_finite() && right.is_finite() {
+            (8.0 * (right - left)).clamp(-0.3, 0.3)
+        } else {
+            0.0
+        }
+    }
+
+    /// Subsumption: steering round what the IR rays see overrides `drive`. The
+    /// robot turns away until clear, then runs straight on for a second, so it gets
+    /// past the obstacle instead of turning straight back into it.
+    pub(super) fn avoiding_or(
+        &mut self,
+        params: &DockingParams,
+        p: &Perception,
+        a: &mut Actuation,
+        drive: impl FnOnce(&mut Actuation),
+    ) {
+        let (left, right) = ir_closeness(p.ir, &params.ir_angles, params.avoid_distance);
+        if left > 0.0 || right > 0.0 {
+            let dir = match self.detour {
+                Some((dir, _, _)) => dir,
+                None if left > right => -1.0,
+                None => 1.0,
+            };
+            self.detour = Some((dir, p.time + 0.3, p.time + 1.3));
+        }
+        match self.detour {
+            Some((dir, turn_until, _)) if p.time < turn_until => {
+                set_wheels(a, params, 0.0, 2.0 * dir)
+            }
+            Some((_, _, run_until)) if p.time < run_until => {
+                set_wheels(a, params, params.max_speed, 0.0)
+            }
+            _ => {
+                self.detour = None;
+                drive(a);
+            }
+        }
+    }
+}
+
+/// Go-to-point: turn on the spot when the point is well off to a side, else drive
+/// at it while steering, slowing down on arrival.
+pub(super) fn go_to(
+    a: &mut Actuation,
+    params: &DockingParams,
+    p: &Perception,
+    point: [f64; 2],
+    speed: f64,
+) {
+    let d = sub(point, p.odometry);
+    let error = wrap_angle(d[1].atan2(d[0]) - p.heading);
+    let turn = (4.0 * error).clamp(-2.0, 2.0);
+    let forward = if error.abs() > 0.6 {
+        0.0
+    } else {
+        speed.min(norm(d)) * error.cos()
+    };
+    set_wheels(a, params, forward, turn);
+}
