@@ -154,10 +154,6 @@ pub fn fuzz(a: FuzzArgs) -> Result<()> {
         bail!("--slow-ms must be a positive number of milliseconds");
     }
     let examples = Arc::new(examples(&a.files)?);
-    let mut counts = [0u64; 5];
-    for k in 0..a.cases {
-        counts[examples[pick(&examples, a.seed, k)].reader as usize] += 1;
-    }
     // A case that never ends cannot report itself: a watchdog regenerates it
     // from its number and stops the run.
     let running: Arc<Vec<AtomicU64>> = Arc::new((0..64).map(|_| AtomicU64::new(0)).collect());
@@ -174,6 +170,7 @@ pub fn fuzz(a: FuzzArgs) -> Result<()> {
     // Mutants each reader accepted: a fuzzer whose mutants all fail the first
     // syntax check never reaches the validation behind it.
     let accepted: Vec<AtomicU64> = (0..5).map(|_| AtomicU64::new(0)).collect();
+    let counts: Vec<AtomicU64> = (0..5).map(|_| AtomicU64::new(0)).collect();
     let slowest = Mutex::new((0.0_f64, 0_u64));
     let bar = progress_bar(a.cases, "cases");
     let previous_hook = std::panic::take_hook();
@@ -201,6 +198,7 @@ pub fn fuzz(a: FuzzArgs) -> Result<()> {
                     *s = (ms, k);
                 }
             }
+            counts[reader as usize].fetch_add(1, Ordering::Relaxed);
             if matches!(result, Ok(None)) {
                 accepted[reader as usize].fetch_add(1, Ordering::Relaxed);
             }
@@ -271,7 +269,7 @@ pub fn fuzz(a: FuzzArgs) -> Result<()> {
         format!(
             "{} {} ({} accepted)",
             r.name(),
-            counts[i],
+            counts[i].load(Ordering::Relaxed),
             accepted[i].load(Ordering::Relaxed)
         )
     })
@@ -336,18 +334,9 @@ fn examples(files: &[PathBuf]) -> Result<Vec<Example>> {
     Ok(examples)
 }
 
-fn case_rng(seed: u64, k: u64) -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(snakeswarm_sim::seed::derive(seed, k))
-}
-
-/// Which example case `k` mutates.
-fn pick(examples: &[Example], seed: u64, k: u64) -> usize {
-    case_rng(seed, k).random_range(0..examples.len())
-}
-
 /// Case `k`: the reader and the mutated input.
 fn case(examples: &[Example], seed: u64, k: u64) -> (Reader, Vec<u8>) {
-    let mut rng = case_rng(seed, k);
+    let mut rng = ChaCha8Rng::seed_from_u64(snakeswarm_sim::seed::derive(seed, k));
     let example = &examples[rng.random_range(0..examples.len())];
     let mut bytes = example.bytes.clone();
     // Half the cases carry one mutation, which most often keeps the file readable

@@ -64,7 +64,7 @@ impl Rapier3d {
         world
             .integration_parameters
             .static_contact_softness
-            .natural_frequency = p.wall_contact_hz as f32;
+            .natural_frequency = p.static_contact_hz as f32;
 
         let ground = world.insert_body(RigidBodyBuilder::fixed());
         let fixed = |b: ColliderBuilder| {

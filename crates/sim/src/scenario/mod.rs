@@ -242,14 +242,14 @@ pub struct PhysicsSpec {
     pub shell_pitch_damping: f64,
     /// The engine's length unit, metres: the size of a typical object.
     pub length_unit: f64,
-    /// Stiffness of contacts with the floor and walls, as a natural frequency, Hz
-    /// (rapier's `static_contact_softness`; its default is 60). Softer contacts let
-    /// a shell sink further into what it is pushed against.
-    #[serde(default = "default_wall_contact_hz")]
-    pub wall_contact_hz: f64,
+    /// Stiffness of every contact with a fixed body, floor and walls alike, as a
+    /// natural frequency, Hz (rapier's `static_contact_softness`; its default is
+    /// 60). Softer contacts let a shell sink further into what it is pushed against.
+    #[serde(default = "default_static_contact_hz")]
+    pub static_contact_hz: f64,
 }
 
-fn default_wall_contact_hz() -> f64 {
+fn default_static_contact_hz() -> f64 {
     60.0
 }
 

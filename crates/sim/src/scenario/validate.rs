@@ -254,7 +254,7 @@ impl Scenario {
         fraction("physics.restitution", p.restitution, false)?;
         positive("physics.wheel_motor_factor", p.wheel_motor_factor)?;
         positive("physics.length_unit", p.length_unit)?;
-        positive("physics.wall_contact_hz", p.wall_contact_hz)?;
+        positive("physics.static_contact_hz", p.static_contact_hz)?;
         non_negative("physics.shell_pitch_damping", p.shell_pitch_damping)?;
         if self.trial_seconds < p.control_step {
             return Err(invalid("trial_seconds", "shorter than one control step"));
