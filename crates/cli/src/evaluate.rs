@@ -1,6 +1,7 @@
 //! `snakeswarm evaluate`: §5's robustness check. A genome is re-run on fresh
 //! seeds, to see whether what it did in evolution holds.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::{Result, bail};
@@ -44,6 +45,9 @@ pub struct EvaluateArgs {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
+    /// Write one replay per trial into DIR, to watch with `snakeswarm view`.
+    #[arg(long, value_name = "DIR")]
+    record_dir: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -70,15 +74,23 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         .chain(a.algorithm1.then_some(false))
         .flat_map(|evolved| seeds.iter().map(move |&s| (evolved, s)))
         .collect();
-    let outcomes: Vec<Outcome> = run_trials(a.threads, &jobs, |&(evolved, seed)| {
-        let mut w = if evolved {
-            World::with_rule(scenario.clone(), seed, rule.clone())
+    crate::view::prepare_record_dir(a.record_dir.as_deref())?;
+    let outcomes = run_trials(a.threads, &jobs, |&(evolved, seed)| {
+        let (w, who) = if evolved {
+            let w = World::with_rule(scenario.clone(), seed, rule.clone());
+            (w, "genome")
         } else {
-            World::with_controller(scenario.clone(), seed, ControllerKind::Hormone)
+            let w = World::with_controller(scenario.clone(), seed, ControllerKind::Hormone);
+            (w, "algorithm1")
         };
-        w.run_until(seconds, |_| {});
-        w.outcome()
-    })?;
+        let record = a
+            .record_dir
+            .as_ref()
+            .map(|dir| crate::view::replay_path(dir, &format!("{who}-seed-{seed}")));
+        crate::view::run_trial(w, seconds, record.as_deref())
+    })?
+    .into_iter()
+    .collect::<Result<Vec<Outcome>>>()?;
     let (evolved, baseline) = outcomes.split_at(seeds.len());
     let report = Report {
         genome: a.genome.display().to_string(),

@@ -1,5 +1,6 @@
 //! `snakeswarm experiment`: the paper's experiments, many seeds at once.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
@@ -90,6 +91,9 @@ pub struct HeadsArgs {
     /// Print one JSON object with a `rows` list.
     #[arg(long)]
     json: bool,
+    /// Write one replay per trial into DIR, to watch with `snakeswarm view`.
+    #[arg(long, value_name = "DIR")]
+    record_dir: Option<PathBuf>,
 }
 
 /// One NHEADMODULES value's figures over its seeds.
@@ -338,11 +342,17 @@ fn heads(a: HeadsArgs) -> Result<()> {
     let trials: Vec<(usize, u64)> = (0..a.heads.len())
         .flat_map(|k| (a.first_seed..a.first_seed + a.seeds).map(move |seed| (k, seed)))
         .collect();
-    let outcomes: Vec<Outcome> = run_trials(a.threads, &trials, |&(k, seed)| {
-        let mut w = World::new(scenarios[k].clone(), seed);
-        w.run_until(seconds, |_| {});
-        w.outcome()
-    })?;
+    crate::view::prepare_record_dir(a.record_dir.as_deref())?;
+    let outcomes = run_trials(a.threads, &trials, |&(k, seed)| {
+        let record = a
+            .record_dir
+            .as_ref()
+            .map(|dir| crate::view::replay_path(dir, &format!("heads-{}-seed-{seed}", a.heads[k])));
+        let w = World::new(scenarios[k].clone(), seed);
+        crate::view::run_trial(w, seconds, record.as_deref())
+    })?
+    .into_iter()
+    .collect::<Result<Vec<Outcome>>>()?;
     let rows: Vec<Row> = a
         .heads
         .iter()

@@ -1,5 +1,5 @@
 //! `snakeswarm fuzz`: mutates example files and feeds them to every reader of
-//! user files (scenarios, flat calibration tables, genomes, evolve checkpoints,
+//! user files (scenarios, flat calibration tables, genomes, evolve checkpoints, replays,
 //! run files), counting panics, slow cases and errors that do not name the file.
 //!
 //! A purpose-built mutator rather than cargo-fuzz or AFL: both need nightly
@@ -23,6 +23,7 @@ use rand_chacha::ChaCha8Rng;
 use snakeswarm_gp::evolve::Run;
 use snakeswarm_sim::Scenario;
 use snakeswarm_sim::engine::flat::FlatCalibration;
+use snakeswarm_sim::record::replay::Replay;
 use snakeswarm_sim::robot::{GenomeRule, HormonePerception, Increment, State};
 
 use crate::output::{ensure_dir, progress_bar, write_atomic};
@@ -32,7 +33,7 @@ use crate::output::{ensure_dir, progress_bar, write_atomic};
 pub struct FuzzArgs {
     /// Example files to mutate, besides the built-in scenarios and flat table:
     /// scenarios and flat calibration tables (.toml), genomes (.xml), evolve
-    /// checkpoints (checkpoint.json) and run files (run.json).
+    /// checkpoints (checkpoint.json), run files (run.json) and replays (.ssr).
     files: Vec<PathBuf>,
     /// Cases to run.
     #[arg(long, default_value_t = 100_000)]
@@ -59,9 +60,19 @@ enum Reader {
     Genome,
     Checkpoint,
     RunFile,
+    Replay,
 }
 
 impl Reader {
+    const ALL: [Reader; 6] = [
+        Reader::Scenario,
+        Reader::FlatTable,
+        Reader::Genome,
+        Reader::Checkpoint,
+        Reader::RunFile,
+        Reader::Replay,
+    ];
+
     /// The reader of a file, by its name and, for TOML, its content.
     fn of(path: &Path, text: &[u8]) -> Option<Self> {
         let name = path.file_name()?.to_string_lossy();
@@ -70,6 +81,7 @@ impl Reader {
             ("checkpoint.json", _) => Some(Self::Checkpoint),
             ("run.json", _) => Some(Self::RunFile),
             (_, Some("xml")) => Some(Self::Genome),
+            (_, Some("ssr")) => Some(Self::Replay),
             (_, Some("toml")) if String::from_utf8_lossy(text).contains("[arena]") => {
                 Some(Self::Scenario)
             }
@@ -85,6 +97,7 @@ impl Reader {
             Self::Genome => "genome",
             Self::Checkpoint => "checkpoint",
             Self::RunFile => "run file",
+            Self::Replay => "replay",
         }
     }
 
@@ -95,6 +108,7 @@ impl Reader {
             Self::Genome => "genome.xml",
             Self::Checkpoint => "checkpoint.json",
             Self::RunFile => "run.json",
+            Self::Replay => "replay.ssr",
         }
     }
 
@@ -128,6 +142,9 @@ impl Reader {
             Self::RunFile => crate::evolve::parse_run_file(&text, origin)
                 .err()
                 .map(|e| format!("{e:#}")),
+            Self::Replay => Replay::from_bytes(bytes, origin)
+                .err()
+                .map(|e| e.to_string()),
         }
     }
 }
@@ -169,8 +186,8 @@ pub fn fuzz(a: FuzzArgs) -> Result<()> {
     let findings: Mutex<Vec<(u64, Reader, Finding)>> = Mutex::new(Vec::new());
     // Mutants each reader accepted: a fuzzer whose mutants all fail the first
     // syntax check never reaches the validation behind it.
-    let accepted: Vec<AtomicU64> = (0..5).map(|_| AtomicU64::new(0)).collect();
-    let counts: Vec<AtomicU64> = (0..5).map(|_| AtomicU64::new(0)).collect();
+    let accepted: Vec<AtomicU64> = Reader::ALL.iter().map(|_| AtomicU64::new(0)).collect();
+    let counts: Vec<AtomicU64> = Reader::ALL.iter().map(|_| AtomicU64::new(0)).collect();
     let slowest = Mutex::new((0.0_f64, 0_u64));
     let bar = progress_bar(a.cases, "cases");
     let previous_hook = std::panic::take_hook();
@@ -256,24 +273,18 @@ pub fn fuzz(a: FuzzArgs) -> Result<()> {
     }
     let wall = started.elapsed().as_secs_f64();
     let (ms, k) = *slowest.lock().expect("no panic holds it");
-    let per_reader: Vec<String> = [
-        Reader::Scenario,
-        Reader::FlatTable,
-        Reader::Genome,
-        Reader::Checkpoint,
-        Reader::RunFile,
-    ]
-    .iter()
-    .map(|r| {
-        let i = *r as usize;
-        format!(
-            "{} {} ({} accepted)",
-            r.name(),
-            counts[i].load(Ordering::Relaxed),
-            accepted[i].load(Ordering::Relaxed)
-        )
-    })
-    .collect();
+    let per_reader: Vec<String> = Reader::ALL
+        .iter()
+        .map(|r| {
+            let i = *r as usize;
+            format!(
+                "{} {} ({} accepted)",
+                r.name(),
+                counts[i].load(Ordering::Relaxed),
+                accepted[i].load(Ordering::Relaxed)
+            )
+        })
+        .collect();
     println!("cases per reader: {}", per_reader.join(", "));
     println!(
         "{:.0} cases/s over {wall:.1} s; slowest case {ms:.2} ms (case {k}); {slow} slower than {} ms; {unnamed} errors without the file's name",
@@ -322,7 +333,7 @@ fn examples(files: &[PathBuf]) -> Result<Vec<Example>> {
             std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
         let Some(reader) = Reader::of(path, &bytes) else {
             bail!(
-                "{}: not a file any reader takes (scenario or flat table .toml, genome .xml, checkpoint.json, run.json)",
+                "{}: not a file any reader takes (scenario or flat table .toml, genome .xml, checkpoint.json, run.json, replay .ssr)",
                 path.display()
             );
         };

@@ -13,6 +13,7 @@ mod gp;
 mod output;
 mod plot;
 mod run;
+mod view;
 
 use std::process::ExitCode;
 
@@ -55,6 +56,11 @@ enum Command {
     Experiment(experiment::ExperimentCommand),
     /// Draw the fitness convergence of an evolution, or of many (Figure 6).
     Plot(plot::PlotArgs),
+    /// Watch a replay (`run --record FILE`) in the browser: serves the viewer on
+    /// 127.0.0.1 and prints its address.
+    View(view::ViewArgs),
+    /// Draw PNG snapshots from a replay, as `run --snapshots` draws them.
+    Snapshot(view::SnapshotArgs),
     /// Mutate example files and feed them to every reader of user files, counting
     /// panics, slow cases and errors that do not name the file (scripts/fuzz).
     #[command(hide = true)]
@@ -106,6 +112,8 @@ fn main() -> ExitCode {
         Command::Genome(args) => genome::genome(args),
         Command::Gp(command) => gp::gp(command),
         Command::Plot(args) => plot::plot(args),
+        Command::View(args) => view::view(args),
+        Command::Snapshot(args) => view::snapshot(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,6 +7,7 @@ use std::time::Instant;
 use anyhow::{Result, bail};
 use clap::Args;
 use serde::Serialize;
+use snakeswarm_sim::record::replay::Recorder;
 use snakeswarm_sim::robot::{GenomeRule, Rule};
 use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::scenario::EngineKind;
@@ -47,6 +48,9 @@ pub struct RunArgs {
     /// The x range, metres, that snapshots show, e.g. 0,8 (default: the whole arena).
     #[arg(long, value_delimiter = ',', value_name = "X0,X1")]
     view: Option<Vec<f64>>,
+    /// Write the trial's replay to FILE, to watch with `snakeswarm view FILE`.
+    #[arg(long, value_name = "FILE")]
+    record: Option<PathBuf>,
     /// Print the summary as one JSON object on standard output, and nothing else.
     #[arg(long)]
     json: bool,
@@ -104,11 +108,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     {
         bail!("--snapshots: {t} s is not within the run's 0 to {seconds} s");
     }
-    if let Some(v) = &args.view
-        && (v.len() != 2 || v[0].partial_cmp(&v[1]) != Some(std::cmp::Ordering::Less))
-    {
-        bail!("--view takes the west and east ends of the view, X0,X1 with X0 < X1");
-    }
+    let view = crate::view::check_view(args.view.as_deref())?;
     if !snapshots.is_empty() && args.out.is_none() {
         bail!("--snapshots needs --out DIR to write the images into");
     }
@@ -132,11 +132,14 @@ pub fn run(args: RunArgs) -> Result<()> {
             }
             if let Some(dir) = &args.out {
                 let mut scene = snakeswarm_sim::record::scene(world);
-                if let Some(v) = &args.view {
-                    scene.view_x = (v[0] as f32, v[1] as f32);
+                if let Some(v) = view {
+                    scene.view_x = v;
                 }
-                let png = snakeswarm_sim::record::snapshot::render_png(&scene, 2400)?;
-                write_atomic(&dir.join(format!("snapshot_{:07.1}s.png", t)), &png)?;
+                let png = snakeswarm_sim::record::snapshot::render_png(
+                    &scene,
+                    crate::view::SNAPSHOT_WIDTH,
+                )?;
+                write_atomic(&crate::view::snapshot_path(dir, t), &png)?;
             }
             pending.next();
         }
@@ -149,8 +152,12 @@ pub fn run(args: RunArgs) -> Result<()> {
     if let Some(t) = &mut timeline {
         t.record(&world);
     }
+    let mut recorder = args.record.as_ref().map(|_| Recorder::new(&world));
     while world.steps() < end {
         world.step();
+        if let Some(r) = &mut recorder {
+            r.observe(&world);
+        }
         write_due(&world)?;
         if world.steps().is_multiple_of(per_second) {
             bar.set_position(world.time().round() as u64);
@@ -160,6 +167,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         }
     }
     bar.finish_and_clear();
+    if let (Some(r), Some(path)) = (recorder, &args.record) {
+        write_atomic(path, &r.finish(&world).to_bytes())?;
+    }
     if let (Some(t), Some(dir)) = (timeline, &args.out) {
         write_atomic(&dir.join("timeline.csv"), t.csv.as_bytes())?;
     }

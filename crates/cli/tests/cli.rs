@@ -433,9 +433,12 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
 
 #[test]
 fn experiment_heads_runs_the_seeds_from_first_seed_and_reports_the_fidelity_figures() {
+    let replays = temp_dir("heads-replays");
     let o = snakeswarm(&[
         "experiment",
         "heads",
+        "--record-dir",
+        replays.to_str().unwrap(),
         "--heads",
         "1",
         "--seeds",
@@ -466,6 +469,16 @@ fn experiment_heads_runs_the_seeds_from_first_seed_and_reports_the_fidelity_figu
     };
     let expected = (fitness("7") + fitness("8")) / 2.0;
     assert_eq!(row["median_fitness"].as_f64().unwrap(), expected);
+    // One replay per trial, each holding its trial's outcome.
+    for seed in [7, 8] {
+        let path = replays.join(format!("heads-1-seed-{seed}.ssr"));
+        let replay = snakeswarm_sim::record::replay::Replay::read(&path).unwrap();
+        assert_eq!(replay.header.seed, seed);
+        assert_eq!(
+            replay.header.outcome["fitness"].as_f64(),
+            Some(fitness(&seed.to_string()))
+        );
+    }
 }
 
 #[test]
@@ -554,6 +567,7 @@ fn the_fuzzer_gets_through_the_shipped_examples_without_a_panic() {
         &file("genomes/hand_written.xml"),
         &file("crates/cli/tests/data/evolve/checkpoint.json"),
         &file("crates/cli/tests/data/evolve/run.json"),
+        &file("crates/cli/tests/data/replay.ssr"),
     ]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -563,7 +577,14 @@ fn the_fuzzer_gets_through_the_shipped_examples_without_a_panic() {
     );
     assert_eq!(stdout.lines().last(), Some("fuzz: 3000 cases, 0 panics"));
     // Every reader was reached, and some mutants got past it.
-    for reader in ["scenario", "flat table", "genome", "checkpoint", "run file"] {
+    for reader in [
+        "scenario",
+        "flat table",
+        "genome",
+        "checkpoint",
+        "run file",
+        "replay",
+    ] {
         assert!(stdout.contains(&format!("{reader} ")), "{reader}: {stdout}");
     }
     assert!(!stdout.contains("(0 accepted)"), "{stdout}");

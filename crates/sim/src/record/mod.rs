@@ -1,17 +1,17 @@
-//! What a trial shows and leaves behind for later: snapshot images now, replays
-//! later. Recorders only read the world.
+//! What a trial shows and leaves behind for later: snapshot images and replays.
+//! Recorders only read the world.
 
 pub mod plot;
+pub mod replay;
 pub mod snapshot;
 
 use crate::World;
-use crate::arena::BoxKind;
-use snapshot::{HeatMap, RenderError, RobotMark, SnapshotScene, WallBox, WallKind};
+use crate::arena::{Arena, BoxKind};
+use snapshot::{RenderError, RobotMark, SnapshotScene, WallBox, WallKind};
 
-/// The snapshot of `world` as it is now: the whole arena, pheromones and robots.
-pub fn scene(world: &World) -> SnapshotScene {
-    let arena = world.arena();
-    let walls = arena
+/// The arena's walls as snapshots draw them.
+fn walls(arena: &Arena) -> Vec<WallBox> {
+    arena
         .walls
         .iter()
         .map(|w| WallBox {
@@ -26,7 +26,13 @@ pub fn scene(world: &World) -> SnapshotScene {
                 BoxKind::High => WallKind::High,
             },
         })
-        .collect();
+        .collect()
+}
+
+/// The snapshot of `world` as it is now: the whole arena, pheromones and robots.
+pub fn scene(world: &World) -> SnapshotScene {
+    let arena = world.arena();
+    let walls = walls(arena);
     let radius = (world.scenario().robot.diameter / 2.0) as f32;
     let threshold = world.scenario().hormone.threshold as f32;
     let robots = world
@@ -49,17 +55,13 @@ pub fn scene(world: &World) -> SnapshotScene {
         .collect();
     let grid = world.pheromone();
     let (nx, ny) = grid.dims();
-    let pheromone = HeatMap {
+    let pheromone = replay::heat_map(
         nx,
         ny,
-        cell: grid.cell() as f32,
-        origin_x: 0.0,
-        origin_y: 0.0,
-        values: grid.values().to_vec(),
-        wall: grid.walls().to_vec(),
-        // The paper's explored-area level (about 600) sits in the upper half of the scale.
-        full_scale: 1000.0,
-    };
+        grid.cell() as f32,
+        grid.values().to_vec(),
+        grid.walls().to_vec(),
+    );
     let visited = &world.metrics().visited_at;
     let checkpoints = arena
         .checkpoints
@@ -68,12 +70,7 @@ pub fn scene(world: &World) -> SnapshotScene {
         .map(|(c, v)| (c.0 as f32, c.1 as f32, v.is_some()))
         .collect();
     SnapshotScene {
-        title: format!(
-            "{}  seed {}  t = {:.1} s",
-            world.scenario().name,
-            world.seed(),
-            world.time()
-        ),
+        title: replay::title(&world.scenario().name, world.seed(), world.time()),
         arena_length: arena.length as f32,
         arena_width: arena.width as f32,
         view_x: (0.0, arena.length as f32),

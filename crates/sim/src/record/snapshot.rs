@@ -12,7 +12,8 @@ use tiny_skia::{
 };
 
 /// Kind of wall, for colouring.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum WallKind {
     /// Corridor boundary wall.
     Side,
@@ -23,7 +24,7 @@ pub enum WallKind {
 }
 
 /// One axis-aligned wall box in world metres.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct WallBox {
     /// West edge.
     pub x_min: f32,
