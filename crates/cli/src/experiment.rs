@@ -100,6 +100,14 @@ pub struct HeadsArgs {
 #[derive(Serialize)]
 struct Row {
     heads: usize,
+    #[serde(flatten)]
+    figures: SeedFigures,
+}
+
+/// The mission's figures over a set of seeds: what each row of `experiment heads`
+/// and `sweep` reports.
+#[derive(Serialize)]
+pub struct SeedFigures {
     seeds: u64,
     seeds_cleared: usize,
     median_first_cleared_s: Option<f64>,
@@ -113,6 +121,88 @@ struct Row {
     robots_cleared_in_chain: usize,
     max_dock_yaw_deg: f64,
     seeds_toppled: usize,
+}
+
+impl SeedFigures {
+    /// The figures of these trials, one per seed.
+    pub fn of(o: &[Outcome]) -> Self {
+        let med = |v: Vec<f64>| median(v).unwrap_or(0.0);
+        SeedFigures {
+            seeds: o.len() as u64,
+            seeds_cleared: o.iter().filter(|o| o.robots_cleared > 0).count(),
+            median_first_cleared_s: median(o.iter().filter_map(|o| o.first_cleared_s).collect()),
+            median_robots_cleared: med(o.iter().map(|o| o.robots_cleared as f64).collect()),
+            median_checkpoints_visited: med(o
+                .iter()
+                .map(|o| o.checkpoints_visited as f64)
+                .collect()),
+            median_between_walls_visited: med(o
+                .iter()
+                .map(|o| o.between_walls_visited.unwrap_or(0) as f64)
+                .collect()),
+            median_fitness: med(o.iter().map(|o| o.fitness).collect()),
+            median_first_snakebot_s: median(o.iter().filter_map(|o| o.first_snakebot_s).collect()),
+            median_reconfiguration_s: median(
+                o.iter().filter_map(|o| o.reconfiguration_s).collect(),
+            ),
+            median_max_snakebot_size: med(o.iter().map(|o| o.max_snakebot_size as f64).collect()),
+            robots_cleared_in_chain: o.iter().map(|o| o.robots_cleared_in_chain).sum(),
+            max_dock_yaw_deg: o.iter().map(|o| o.max_dock_yaw_deg).fold(0.0, f64::max),
+            seeds_toppled: o.iter().filter(|o| o.modules_toppled > 0).count(),
+        }
+    }
+
+    /// Prints rows as a table whose first column, headed `first`, names each row.
+    pub fn print_table(first: &str, rows: &[(String, &SeedFigures)]) {
+        let width = rows
+            .iter()
+            .map(|(name, _)| name.chars().count())
+            .chain([first.len(), 5])
+            .max()
+            .unwrap_or(5);
+        let opt = |v: Option<f64>| v.map_or(String::from("-"), |v| format!("{v:.0}"));
+        println!(
+            "{first:>width$} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9} {:>8}",
+            "cleared",
+            "first",
+            "robots",
+            "visited",
+            "between",
+            "fitness",
+            "Snakebot",
+            "reconfig",
+            "largest",
+            "in chain",
+            "yaw, deg",
+            "toppled"
+        );
+        for (name, r) in rows {
+            println!(
+                "{name:>width$} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9.1} {:>8}",
+                format!("{}/{}", r.seeds_cleared, r.seeds),
+                opt(r.median_first_cleared_s),
+                r.median_robots_cleared,
+                r.median_checkpoints_visited,
+                r.median_between_walls_visited,
+                r.median_fitness,
+                opt(r.median_first_snakebot_s),
+                opt(r.median_reconfiguration_s),
+                r.median_max_snakebot_size,
+                r.robots_cleared_in_chain,
+                r.max_dock_yaw_deg,
+                format!("{}/{}", r.seeds_toppled, r.seeds)
+            );
+        }
+        println!(
+            "cleared: seeds where a robot cleared all obstacles; first: first clear, s; robots: robots \
+             cleared; visited: checkpoints visited; between: checkpoints between the low walls; Snakebot: first moving Snakebot, s; \
+             reconfig: first dock request to first moving Snakebot, s; largest: modules of the \
+             largest; in chain: robots, summed over seeds, that cleared while docked; yaw: the \
+             largest yaw between docked modules, over seeds; toppled: seeds where a moving \
+             Snakebot fell onto its side. Medians over seeds, times over the seeds where they \
+             happened."
+        );
+    }
 }
 
 /// The median of `v`, `None` when it is empty.
@@ -359,33 +449,7 @@ fn heads(a: HeadsArgs) -> Result<()> {
         .zip(outcomes.chunks(a.seeds as usize))
         .map(|(&heads, o)| Row {
             heads,
-            seeds: a.seeds,
-            seeds_cleared: o.iter().filter(|o| o.robots_cleared > 0).count(),
-            median_first_cleared_s: median(o.iter().filter_map(|o| o.first_cleared_s).collect()),
-            median_robots_cleared: median(o.iter().map(|o| o.robots_cleared as f64).collect())
-                .unwrap_or(0.0),
-            median_checkpoints_visited: median(
-                o.iter().map(|o| o.checkpoints_visited as f64).collect(),
-            )
-            .unwrap_or(0.0),
-            median_between_walls_visited: median(
-                o.iter()
-                    .map(|o| o.between_walls_visited.unwrap_or(0) as f64)
-                    .collect(),
-            )
-            .unwrap_or(0.0),
-            median_fitness: median(o.iter().map(|o| o.fitness).collect()).unwrap_or(0.0),
-            median_first_snakebot_s: median(o.iter().filter_map(|o| o.first_snakebot_s).collect()),
-            median_reconfiguration_s: median(
-                o.iter().filter_map(|o| o.reconfiguration_s).collect(),
-            ),
-            median_max_snakebot_size: median(
-                o.iter().map(|o| o.max_snakebot_size as f64).collect(),
-            )
-            .unwrap_or(0.0),
-            robots_cleared_in_chain: o.iter().map(|o| o.robots_cleared_in_chain).sum(),
-            max_dock_yaw_deg: o.iter().map(|o| o.max_dock_yaw_deg).fold(0.0, f64::max),
-            seeds_toppled: o.iter().filter(|o| o.modules_toppled > 0).count(),
+            figures: SeedFigures::of(o),
         })
         .collect();
     if a.json {
@@ -401,7 +465,6 @@ fn heads(a: HeadsArgs) -> Result<()> {
         );
         return Ok(());
     }
-    let opt = |v: Option<f64>| v.map_or(String::from("-"), |v| format!("{v:.0}"));
     println!(
         "Algorithm 1 on {}, {} engine (seeds {}..={} x {} s):",
         base.name,
@@ -410,48 +473,10 @@ fn heads(a: HeadsArgs) -> Result<()> {
         a.first_seed + a.seeds - 1,
         seconds
     );
-    println!(
-        "{:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9} {:>8}",
-        "heads",
-        "cleared",
-        "first",
-        "robots",
-        "visited",
-        "between",
-        "fitness",
-        "Snakebot",
-        "reconfig",
-        "largest",
-        "in chain",
-        "yaw, deg",
-        "toppled"
-    );
-    for r in &rows {
-        println!(
-            "{:>5} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9.1} {:>8}",
-            r.heads,
-            format!("{}/{}", r.seeds_cleared, r.seeds),
-            opt(r.median_first_cleared_s),
-            r.median_robots_cleared,
-            r.median_checkpoints_visited,
-            r.median_between_walls_visited,
-            r.median_fitness,
-            opt(r.median_first_snakebot_s),
-            opt(r.median_reconfiguration_s),
-            r.median_max_snakebot_size,
-            r.robots_cleared_in_chain,
-            r.max_dock_yaw_deg,
-            format!("{}/{}", r.seeds_toppled, r.seeds)
-        );
-    }
-    println!(
-        "cleared: seeds where a robot cleared all obstacles; first: first clear, s; robots: robots \
-         cleared; visited: checkpoints visited; between: checkpoints between the low walls; Snakebot: first moving Snakebot, s; \
-         reconfig: first dock request to first moving Snakebot, s; largest: modules of the \
-         largest; in chain: robots, summed over seeds, that cleared while docked; yaw: the \
-         largest yaw between docked modules, over seeds; toppled: seeds where a moving \
-         Snakebot fell onto its side. Medians over seeds, times over the seeds where they \
-         happened."
-    );
+    let named: Vec<(String, &SeedFigures)> = rows
+        .iter()
+        .map(|r| (r.heads.to_string(), &r.figures))
+        .collect();
+    SeedFigures::print_table("heads", &named);
     Ok(())
 }

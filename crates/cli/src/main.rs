@@ -13,6 +13,7 @@ mod gp;
 mod output;
 mod plot;
 mod run;
+mod sweep;
 mod view;
 
 use std::process::ExitCode;
@@ -51,6 +52,9 @@ enum Command {
     Evaluate(evaluate::EvaluateArgs),
     /// Print a genome's trees as formulas, to read what an evolved rule does.
     Genome(genome::GenomeArgs),
+    /// The mission over a grid of scenario overrides (`--set KEY=V1,V2`), each
+    /// point over the same seeds.
+    Sweep(sweep::SweepArgs),
     /// The paper's experiments over many seeds.
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
@@ -113,6 +117,7 @@ fn main() -> ExitCode {
         Command::Gp(command) => gp::gp(command),
         Command::Plot(args) => plot::plot(args),
         Command::View(args) => view::view(args),
+        Command::Sweep(args) => sweep::sweep(args),
         Command::Snapshot(args) => view::snapshot(args),
     };
     match result {

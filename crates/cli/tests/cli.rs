@@ -589,3 +589,46 @@ fn the_fuzzer_gets_through_the_shipped_examples_without_a_panic() {
     }
     assert!(!stdout.contains("(0 accepted)"), "{stdout}");
 }
+
+#[test]
+fn a_sweep_over_head_modules_reports_what_experiment_heads_reports() {
+    let common = [
+        "--seeds",
+        "2",
+        "--first-seed",
+        "7",
+        "--seconds",
+        "4",
+        "--json",
+    ];
+    let sweep = snakeswarm(
+        &[
+            &["sweep", "--set", "hormone.head_modules=1,2"][..],
+            &common[..],
+        ]
+        .concat(),
+    );
+    assert!(
+        sweep.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sweep.stderr)
+    );
+    let heads = snakeswarm(&[&["experiment", "heads", "--heads", "1,2"][..], &common[..]].concat());
+    let sweep: serde_json::Value = serde_json::from_slice(&sweep.stdout).unwrap();
+    let heads: serde_json::Value = serde_json::from_slice(&heads.stdout).unwrap();
+    for (k, h) in ["1", "2"].iter().enumerate() {
+        let mut s = sweep["rows"][k].clone();
+        assert_eq!(s["set"]["hormone.head_modules"], *h);
+        s.as_object_mut().unwrap().remove("set");
+        let mut e = heads["rows"][k].clone();
+        e.as_object_mut().unwrap().remove("heads");
+        assert_eq!(s, e, "head_modules = {h}");
+    }
+    let typo = snakeswarm(&["sweep", "--set", "hormone.head_modulez=1", "--seconds", "4"]);
+    let err = String::from_utf8_lossy(&typo.stderr);
+    assert!(!typo.status.success());
+    assert!(
+        err.contains("hormone.head_modulez") && err.contains("no such key"),
+        "{err}"
+    );
+}

@@ -69,6 +69,22 @@ fn impossible_values_name_their_key_path() {
             "pheromone.evaporation_keep",
             "at most 1",
         ),
+        // Possible, but no trial could be run with them.
+        (
+            ("control_step = 0.032", "control_step = 1e-9"),
+            "physics.control_step",
+            "outside 0.1 ms to 0.5 s",
+        ),
+        (
+            ("trial_seconds = 1000.0", "trial_seconds = 1e9"),
+            "trial_seconds",
+            "at most 100 million",
+        ),
+        (
+            ("cell = 0.07", "cell = 0.0001"),
+            "pheromone.cell",
+            "50 million",
+        ),
     ];
     for ((from, to), path, why) in cases {
         let err = refused(&edited(from, to));
@@ -122,4 +138,66 @@ fn a_missing_file_is_an_io_error_naming_it() {
     let err = Scenario::load("/nonexistent/dir/scenario.toml").unwrap_err();
     assert!(matches!(err, ScenarioError::Io { .. }));
     assert!(err.to_string().contains("/nonexistent/dir/scenario.toml"));
+}
+
+#[test]
+fn a_scenario_that_extends_another_gives_only_what_it_changes() {
+    let dir = std::env::temp_dir().join(format!("snakeswarm-extends-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    // From a built-in: tables merge key by key, the rest is the corridor's.
+    let two = write(
+        "two.toml",
+        "extends = \"corridor\"\nname = \"two heads\"\n[hormone]\nhead_modules = 2\n",
+    );
+    let s = Scenario::from_file(&two).unwrap();
+    let mut expected = Scenario::corridor();
+    expected.name = "two heads".into();
+    expected.hormone.head_modules = 2;
+    assert_eq!(s, expected);
+
+    // From a file beside it, which extends a built-in in turn; a list replaces.
+    let one_wall = write(
+        "one-wall.toml",
+        "extends = \"two.toml\"\n[[arena.walls]]\nkind = \"low\"\nx = 4.0\nthickness = 0.05\nheight = 0.04\n",
+    );
+    let s = Scenario::from_file(&one_wall).unwrap();
+    assert_eq!(s.hormone.head_modules, 2);
+    assert_eq!(s.arena.walls.len(), 1);
+    assert_eq!(s.arena.walls[0].x, 4.0);
+
+    // Unknown keys stay errors, and so do values the merge makes impossible.
+    let typo = write(
+        "typo.toml",
+        "extends = \"corridor\"\n[hormone]\nhead_modulez = 2\n",
+    );
+    let msg = Scenario::from_file(&typo).unwrap_err().to_string();
+    assert!(
+        msg.contains("typo.toml") && msg.contains("head_modulez"),
+        "{msg}"
+    );
+    let bad = write("bad.toml", "extends = \"corridor\"\n[start]\nrobots = 0\n");
+    let msg = Scenario::from_file(&bad).unwrap_err().to_string();
+    assert!(
+        msg.contains("bad.toml") && msg.contains("start.robots"),
+        "{msg}"
+    );
+
+    // A missing base and a circle are named.
+    let missing = write("missing.toml", "extends = \"nowhere.toml\"\n");
+    let msg = Scenario::from_file(&missing).unwrap_err().to_string();
+    assert!(
+        msg.contains("nowhere.toml") && msg.contains("missing.toml"),
+        "{msg}"
+    );
+    let circle = write("circle.toml", "extends = \"circle.toml\"\n");
+    let msg = Scenario::from_file(&circle).unwrap_err().to_string();
+    assert!(
+        msg.contains("`extends`") && msg.contains("extend itself"),
+        "{msg}"
+    );
 }

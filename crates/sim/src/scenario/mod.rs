@@ -379,6 +379,55 @@ pub struct SnakebotSpec {
     pub extra_solver_iterations: usize,
 }
 
+/// How many files deep `extends` may chain.
+const MAX_EXTENDS: usize = 8;
+
+fn parse_error(file: &str, e: impl std::fmt::Display) -> ScenarioError {
+    ScenarioError::Parse {
+        file: file.to_owned(),
+        message: e.to_string(),
+    }
+}
+
+/// The value at a dotted key such as `arena.walls[0].height`, if it exists.
+fn key_slot<'a>(root: &'a mut toml::Value, key: &str) -> Option<&'a mut toml::Value> {
+    let mut at = root;
+    for part in key.split('.') {
+        let (name, indices) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        at = at.as_table_mut()?.get_mut(name)?;
+        for index in indices.split_terminator(']') {
+            let i: usize = index.strip_prefix('[')?.parse().ok()?;
+            at = at.as_array_mut()?.get_mut(i)?;
+        }
+    }
+    Some(at)
+}
+
+/// A value as the command line gives it: TOML (`600`, `0.5`, `true`,
+/// `[0.0, 0.2]`, `"flat"`), or else the text itself as a string (`flat`).
+pub fn override_value(text: &str) -> toml::Value {
+    toml::from_str::<toml::Table>(&format!("v = {text}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(text.to_owned()))
+}
+
+/// Puts `over`'s keys into `base`: tables merge key by key, anything else
+/// (numbers, strings, lists such as `arena.walls`) replaces what was there.
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (key, value) in over {
+        match (base.get_mut(&key), value) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, value) => {
+                base.insert(key, value);
+            }
+        }
+    }
+}
+
 impl Scenario {
     /// The built-in corridor scenario of the paper.
     pub fn corridor() -> Self {
@@ -460,10 +509,11 @@ impl Scenario {
     }
 
     fn parse(text: &str, origin: &str, folder: &Path) -> Result<Self, ScenarioError> {
-        let mut scenario: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            file: origin.to_owned(),
-            message: e.to_string(),
-        })?;
+        let parsed = match Self::extended(text, origin, folder, 0)? {
+            Some(table) => toml::Value::Table(table).try_into(),
+            None => toml::from_str(text),
+        };
+        let mut scenario: Scenario = parsed.map_err(|e| parse_error(origin, e))?;
         scenario.validate().map_err(|e| e.in_file(origin))?;
         if let Some(name) = &scenario.flat_calibration {
             let path = folder.join(name);
@@ -473,6 +523,87 @@ impl Scenario {
                 message: format!("{e} (named by `flat_calibration` in {origin})"),
             })?;
             scenario.flat = Some(FlatCalibration::from_toml_str(&text, &file)?);
+        }
+        Ok(scenario)
+    }
+
+    /// A scenario file that starts with `extends = "NAME"` gives only the keys it
+    /// changes: its tables are merged, key by key, into the built-in scenario or
+    /// the file (relative to this one) that it names. Returns the merged table, or
+    /// `None` for a file that extends nothing.
+    fn extended(
+        text: &str,
+        origin: &str,
+        folder: &Path,
+        depth: usize,
+    ) -> Result<Option<toml::Table>, ScenarioError> {
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| parse_error(origin, e))?;
+        let Some(base) = table.remove("extends") else {
+            return Ok(None);
+        };
+        let invalid = |reason: String| ScenarioError::Invalid {
+            file: origin.to_owned(),
+            path: "extends".into(),
+            reason,
+        };
+        let toml::Value::String(base) = base else {
+            return Err(invalid(
+                "must be a built-in scenario's name or a scenario file's path".into(),
+            ));
+        };
+        if depth >= MAX_EXTENDS {
+            return Err(invalid(format!(
+                "scenarios extend each other more than {MAX_EXTENDS} deep; does `{base}` extend itself?"
+            )));
+        }
+        let mut merged = match Self::built_in(&base) {
+            Some(s) => match toml::Value::try_from(&s) {
+                Ok(toml::Value::Table(t)) => t,
+                _ => unreachable!("a scenario serialises to a table"),
+            },
+            None => {
+                let path = folder.join(&base);
+                let file = path.display().to_string();
+                let text = std::fs::read_to_string(&path).map_err(|e| ScenarioError::Io {
+                    file: file.clone(),
+                    message: format!("{e} (named by `extends` in {origin})"),
+                })?;
+                let base_folder = path.parent().unwrap_or(Path::new("."));
+                match Self::extended(&text, &file, base_folder, depth + 1)? {
+                    Some(t) => t,
+                    None => toml::from_str(&text).map_err(|e| parse_error(&file, e))?,
+                }
+            }
+        };
+        merge(&mut merged, table);
+        Ok(Some(merged))
+    }
+
+    /// This scenario with the values at dotted keys replaced, checked as a file
+    /// would be: `hormone.head_modules`, `arena.walls[0].height`. Every key must
+    /// already exist; `origin` names the source of the overrides in errors.
+    pub fn with_overrides(
+        &self,
+        overrides: &[(String, toml::Value)],
+        origin: &str,
+    ) -> Result<Self, ScenarioError> {
+        let mut root = match toml::Value::try_from(self) {
+            Ok(v) => v,
+            Err(e) => unreachable!("a scenario always serialises: {e}"),
+        };
+        for (key, value) in overrides {
+            let slot = key_slot(&mut root, key).ok_or_else(|| ScenarioError::Invalid {
+                file: origin.to_owned(),
+                path: key.clone(),
+                reason: "no such key in the scenario (`snakeswarm scenario show` lists them)"
+                    .into(),
+            })?;
+            *slot = value.clone();
+        }
+        let mut scenario: Scenario = root.try_into().map_err(|e| parse_error(origin, e))?;
+        scenario.validate().map_err(|e| e.in_file(origin))?;
+        if scenario.flat_calibration == self.flat_calibration {
+            scenario.flat = self.flat.clone();
         }
         Ok(scenario)
     }

@@ -259,11 +259,37 @@ impl Scenario {
         if self.trial_seconds < p.control_step {
             return Err(invalid("trial_seconds", "shorter than one control step"));
         }
+        // Possible values that no trial could work with.
+        if !(1e-4..=0.5).contains(&p.control_step) {
+            return Err(invalid(
+                "physics.control_step",
+                format!(
+                    "{} s is outside 0.1 ms to 0.5 s: shorter steps make one simulated second take minutes, longer ones let robots pass through walls",
+                    p.control_step
+                ),
+            ));
+        }
+        let steps = self.trial_seconds / p.control_step;
+        if steps > 1e8 {
+            return Err(invalid(
+                "trial_seconds",
+                format!("{steps:.3e} control steps in one trial; at most 100 million"),
+            ));
+        }
 
         let ph = &self.pheromone;
         positive("pheromone.cell", ph.cell)?;
         if ph.cell > a.width {
             return Err(invalid("pheromone.cell", "a cell wider than the arena"));
+        }
+        let cells = (a.length / ph.cell).ceil() * (a.width / ph.cell).ceil();
+        if cells > 5e7 {
+            return Err(invalid(
+                "pheromone.cell",
+                format!(
+                    "the grid would hold {cells:.3e} cells, more than the 50 million memory allows"
+                ),
+            ));
         }
         non_negative("pheromone.deposit", ph.deposit)?;
         fraction("pheromone.evaporation_keep", ph.evaporation_keep, false)?;
