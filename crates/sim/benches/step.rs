@@ -1,6 +1,7 @@
 //! `cargo bench -p snakeswarm-sim`: the cost of one control step of the default
-//! corridor trial with the swarm controller, and of a 15-module Snakebot crawling,
-//! on one thread.
+//! corridor trial with the swarm controller, of a 15-module Snakebot crawling, and
+//! of swarms at scale in an open arena sized for them (as `bench --robots N`), on
+//! one thread.
 //!
 //! Plain timing rather than a statistics framework, to keep the build light; each
 //! figure is the median of several batches after a warm-up, so a busy moment of
@@ -10,6 +11,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use snakeswarm_sim::climb::climb;
+use snakeswarm_sim::engine::EngineKind;
 use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::{Scenario, World};
 
@@ -27,10 +29,11 @@ fn median_us(batches: usize, per: f64, mut f: impl FnMut()) -> (f64, f64, f64) {
 }
 
 fn report(what: &str, dt: f64, (min, median, max): (f64, f64, f64)) {
+    let factor = dt * 1e6 / median;
+    let digits = if factor < 10.0 { 2 } else { 0 };
     println!(
-        "{what}: median {median:.1} µs per {:.0} ms control step (min {min:.1}, max {max:.1}) = {:.0}x real time",
+        "{what}: median {median:.1} µs per {:.0} ms control step (min {min:.1}, max {max:.1}) = {factor:.digits$}x real time",
         dt * 1e3,
-        dt * 1e6 / median
     );
 }
 
@@ -53,4 +56,25 @@ fn main() {
         climb(&scenario, 15, 0.0, 1, seconds);
     });
     report("Snakebot, 15 docked modules crawling", dt, chain);
+
+    for (engine, robots, batches, batch) in [
+        (EngineKind::ThreeD, 1500, 3, 5),
+        (EngineKind::Flat, 1000, 5, 50),
+    ] {
+        let mut s = scenario.open_arena(robots);
+        s.engine = engine;
+        s.controller = ControllerKind::Swarm;
+        let mut world = World::new(Arc::new(s), 1);
+        world.run_until(1.0, |_| {});
+        let swarm = median_us(batches, batch as f64, || {
+            for _ in 0..batch {
+                world.step();
+            }
+        });
+        report(
+            &format!("swarm, {robots} robots, {} engine", engine.name()),
+            dt,
+            swarm,
+        );
+    }
 }
