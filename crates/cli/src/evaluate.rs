@@ -74,7 +74,9 @@ pub fn evaluate(a: EvaluateArgs) -> Result<()> {
         .chain(a.algorithm1.then_some(false))
         .flat_map(|evolved| seeds.iter().map(move |&s| (evolved, s)))
         .collect();
-    crate::view::prepare_record_dir(a.record_dir.as_deref())?;
+    if let Some(dir) = &a.record_dir {
+        crate::output::ensure_dir(dir)?;
+    }
     let outcomes = run_trials(a.threads, &jobs, |&(evolved, seed)| {
         let (w, who) = if evolved {
             let w = World::with_rule(scenario.clone(), seed, rule.clone());

@@ -432,7 +432,9 @@ fn heads(a: HeadsArgs) -> Result<()> {
     let trials: Vec<(usize, u64)> = (0..a.heads.len())
         .flat_map(|k| (a.first_seed..a.first_seed + a.seeds).map(move |seed| (k, seed)))
         .collect();
-    crate::view::prepare_record_dir(a.record_dir.as_deref())?;
+    if let Some(dir) = &a.record_dir {
+        crate::output::ensure_dir(dir)?;
+    }
     let outcomes = run_trials(a.threads, &trials, |&(k, seed)| {
         let record = a
             .record_dir

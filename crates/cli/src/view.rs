@@ -38,11 +38,6 @@ pub fn replay_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!("{name}.ssr"))
 }
 
-/// Checks a `--record-dir` before any trial runs.
-pub fn prepare_record_dir(dir: Option<&Path>) -> Result<()> {
-    dir.map_or(Ok(()), ensure_dir)
-}
-
 /// Arguments of `snakeswarm view`.
 #[derive(Args)]
 pub struct ViewArgs {
@@ -82,9 +77,18 @@ pub fn view(a: ViewArgs) -> Result<()> {
         .map(|addr| addr.port())
         .context("the server has no IP address")?;
     let url = format!("http://127.0.0.1:{port}/");
-    println!("{url}");
-    println!("viewing {} (Ctrl-C stops the server)", a.file.display());
-    std::io::stdout().flush()?;
+    // Whoever started the server may stop reading once it has the address (a
+    // script, a test); a closed stdout is no reason to stop serving.
+    let mut out = std::io::stdout();
+    let _ = writeln!(out, "{url}")
+        .and_then(|_| {
+            writeln!(
+                out,
+                "viewing {} (Ctrl-C stops the server)",
+                a.file.display()
+            )
+        })
+        .and_then(|_| out.flush());
     if !a.no_open {
         open_browser(&url);
     }

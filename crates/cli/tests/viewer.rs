@@ -135,9 +135,9 @@ fn the_viewer_draws_a_recorded_trial_and_scrubs_to_what_the_replay_holds() {
         .spawn()
         .unwrap();
     let mut first = String::new();
-    BufReader::new(server.stdout.take().unwrap())
-        .read_line(&mut first)
-        .unwrap();
+    // Kept open until the test ends, as a terminal would be.
+    let mut output = BufReader::new(server.stdout.take().unwrap());
+    output.read_line(&mut first).unwrap();
     let _server = Killed(server);
     let url = first.trim().to_string();
     assert!(url.starts_with("http://127.0.0.1:"), "first line: {url}");

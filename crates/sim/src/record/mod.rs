@@ -7,7 +7,27 @@ pub mod snapshot;
 
 use crate::World;
 use crate::arena::{Arena, BoxKind};
-use snapshot::{RenderError, RobotMark, SnapshotScene, WallBox, WallKind};
+use snapshot::{HeatMap, RenderError, RobotMark, SnapshotScene, WallBox, WallKind};
+
+/// A snapshot's title line.
+fn title(name: &str, seed: u64, time: f64) -> String {
+    format!("{name}  seed {seed}  t = {time:.1} s")
+}
+
+/// The heat map of a field on the pheromone grid.
+fn heat_map(nx: usize, ny: usize, cell: f32, values: Vec<f32>, wall: Vec<bool>) -> HeatMap {
+    HeatMap {
+        nx,
+        ny,
+        cell,
+        origin_x: 0.0,
+        origin_y: 0.0,
+        values,
+        wall,
+        // The paper's explored-area level (about 600) sits in the upper half of the scale.
+        full_scale: 1000.0,
+    }
+}
 
 /// The arena's walls as snapshots draw them.
 fn walls(arena: &Arena) -> Vec<WallBox> {
@@ -55,7 +75,7 @@ pub fn scene(world: &World) -> SnapshotScene {
         .collect();
     let grid = world.pheromone();
     let (nx, ny) = grid.dims();
-    let pheromone = replay::heat_map(
+    let pheromone = heat_map(
         nx,
         ny,
         grid.cell() as f32,
@@ -70,7 +90,7 @@ pub fn scene(world: &World) -> SnapshotScene {
         .map(|(c, v)| (c.0 as f32, c.1 as f32, v.is_some()))
         .collect();
     SnapshotScene {
-        title: replay::title(&world.scenario().name, world.seed(), world.time()),
+        title: title(&world.scenario().name, world.seed(), world.time()),
         arena_length: arena.length as f32,
         arena_width: arena.width as f32,
         view_x: (0.0, arena.length as f32),

@@ -26,7 +26,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::snapshot::{HeatMap, RobotMark, SnapshotScene, WallBox};
+use super::snapshot::{RobotMark, SnapshotScene, WallBox};
+use super::{heat_map, title};
 use crate::World;
 
 /// The first bytes of every replay.
@@ -474,13 +475,11 @@ impl Replay {
                 .partition_point(|&t| t <= shown + 1e-9)
                 .saturating_sub(1);
             let cells = nx * ny;
-            HeatMap {
-                values: self.fields[f * cells..(f + 1) * cells]
-                    .iter()
-                    .map(|&v| f32::from(v) * FIELD_SCALE)
-                    .collect(),
-                ..heat_map(nx, ny, cell, Vec::new(), h.grid_walls.clone())
-            }
+            let values = self.fields[f * cells..(f + 1) * cells]
+                .iter()
+                .map(|&v| f32::from(v) * FIELD_SCALE)
+                .collect();
+            heat_map(nx, ny, cell, values, h.grid_walls.clone())
         });
         let mut visited = vec![false; h.checkpoints.len()];
         for e in &h.events {
@@ -537,32 +536,6 @@ fn f64s(b: &[u8]) -> Vec<f64> {
     b.chunks_exact(8)
         .map(|c| f64::from_le_bytes(c.try_into().expect("chunks of 8")))
         .collect()
-}
-
-/// A snapshot's title line.
-pub(super) fn title(name: &str, seed: u64, time: f64) -> String {
-    format!("{name}  seed {seed}  t = {time:.1} s")
-}
-
-/// The heat map of a field on the pheromone grid.
-pub(super) fn heat_map(
-    nx: usize,
-    ny: usize,
-    cell: f32,
-    values: Vec<f32>,
-    wall: Vec<bool>,
-) -> HeatMap {
-    HeatMap {
-        nx,
-        ny,
-        cell,
-        origin_x: 0.0,
-        origin_y: 0.0,
-        values,
-        wall,
-        // The paper's explored-area level (about 600) sits in the upper half of the scale.
-        full_scale: 1000.0,
-    }
 }
 
 /// Records a trial while it runs: call [`Recorder::observe`] after every step.

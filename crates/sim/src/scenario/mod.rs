@@ -509,6 +509,8 @@ impl Scenario {
     }
 
     fn parse(text: &str, origin: &str, folder: &Path) -> Result<Self, ScenarioError> {
+        // A file that extends nothing is read from its text again, not from the
+        // table, so that type errors keep their line numbers.
         let parsed = match Self::extended(text, origin, folder, 0)? {
             Some(table) => toml::Value::Table(table).try_into(),
             None => toml::from_str(text),
