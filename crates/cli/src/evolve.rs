@@ -9,12 +9,16 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use serde::{Deserialize, Serialize};
 use snakeswarm_gp::evolve::CHECKPOINT_FILE;
-use snakeswarm_gp::{Config, Evaluation, Genome, ParallelEvaluator, PrimitiveSet, Progress, Run};
+use snakeswarm_gp::{
+    Config, Evaluation, Evaluator, Genome, ParallelEvaluator, PrimitiveSet, Progress, Run,
+};
+use snakeswarm_sim::engine::FlatCalibration;
 use snakeswarm_sim::robot::Rule;
 use snakeswarm_sim::robot::evolved::{self, GenomeRule, SINGLE_TREE, STATE_TREES};
 use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Scenario, World};
 
+use crate::cluster::{Cluster, Remote, TrialTime};
 use crate::output::{ensure_dir, load_scenario_on, progress_bar, write_atomic};
 
 /// How many trees a genome has.
@@ -126,13 +130,38 @@ struct GenerationBest {
 const RUN_FILE: &str = "run.json";
 const SCENARIO_FILE: &str = "scenario.toml";
 const FLAT_TABLE_FILE: &str = "flat_calibration.toml";
+const CLUSTER_TRIALS_FILE: &str = "cluster_trials.csv";
 
 /// The fitness of Equation 2: one trial of the scenario with every robot's
 /// hormone secreting by the genome.
-struct TrialFitness {
+pub struct TrialFitness {
     scenario: Arc<Scenario>,
     primitives: PrimitiveSet,
     seconds: f64,
+}
+
+/// What a run's trials are, as rank 0 sends it to the other ranks under MPI: the
+/// scenario with its flat table, the trial length and the primitive set's inputs.
+#[derive(Serialize, Deserialize)]
+pub struct TrialSetup {
+    scenario: Scenario,
+    // Not part of the scenario's own serialised form, which names it by file.
+    flat: Option<FlatCalibration>,
+    seconds: f64,
+    random: bool,
+}
+
+impl TrialSetup {
+    /// The fitness these trials are scored by.
+    pub fn into_fitness(self) -> TrialFitness {
+        let mut scenario = self.scenario;
+        scenario.flat = self.flat;
+        TrialFitness {
+            scenario: Arc::new(scenario),
+            primitives: evolved::primitive_set(self.random),
+            seconds: self.seconds,
+        }
+    }
 }
 
 impl snakeswarm_gp::Fitness for TrialFitness {
@@ -153,7 +182,7 @@ impl snakeswarm_gp::Fitness for TrialFitness {
 }
 
 /// Runs `snakeswarm evolve`.
-pub fn evolve(a: EvolveArgs) -> Result<()> {
+pub fn evolve(a: EvolveArgs, cluster: Option<&Cluster>) -> Result<()> {
     let dir = match (&a.resume, &a.out) {
         (Some(dir), _) => dir.clone(),
         (None, Some(dir)) => {
@@ -163,7 +192,14 @@ pub fn evolve(a: EvolveArgs) -> Result<()> {
         (None, None) => unreachable!("clap requires --out without --resume"),
     };
     let settings = a.resume.is_none().then_some(&a.settings);
-    let run = evolve_in(&dir, settings, a.threads, true)?;
+    let run = match cluster {
+        Some(cluster) => cluster
+            .share(vec![()], |(), remote| {
+                evolve_in(&dir, settings, a.threads, true, Some(remote))
+            })?
+            .remove(0),
+        None => evolve_in(&dir, settings, a.threads, true, None)?,
+    };
     let best = run.best().map(|b| b.evaluation.fitness);
     println!(
         "{} generations, {} evaluations; best fitness {}; {}",
@@ -177,23 +213,35 @@ pub fn evolve(a: EvolveArgs) -> Result<()> {
 
 /// Runs an evolution in `dir` to its end: a new one with `settings`, or, with
 /// none, the one already there, resumed. `lines` prints a line per generation.
+/// Under MPI (`remote`) the trials go to the other ranks, and `threads` is unused.
 pub fn evolve_in(
     dir: &Path,
     settings: Option<&Settings>,
     threads: usize,
     lines: bool,
+    remote: Option<&Remote>,
 ) -> Result<Run> {
     let (mut run, file, scenario) = match settings {
         Some(s) => start(dir, s, threads)?,
         None => resume(dir)?,
     };
-    let primitives = evolved::primitive_set(file.random);
-    let fitness = TrialFitness {
-        scenario: Arc::new(scenario),
-        primitives,
+    let setup = TrialSetup {
+        flat: scenario.flat.clone(),
+        scenario,
         seconds: file.trial_seconds,
+        random: file.random,
     };
-    let evaluator = ParallelEvaluator::new(fitness, threads)?;
+    let local;
+    let evaluator: &dyn Evaluator = match remote {
+        Some(remote) => {
+            remote.set_up(&setup)?;
+            remote
+        }
+        None => {
+            local = ParallelEvaluator::new(setup.into_fitness(), threads)?;
+            &local
+        }
+    };
 
     let per_generation = (file.gp.population * file.gp.repeats) as u64;
     let done = run.logbook().len() as u64 * per_generation;
@@ -205,8 +253,11 @@ pub fn evolve_in(
     // run.json is rewritten after every generation, so a stopped run still
     // tells how far it got.
     while !run.is_finished() {
-        let row = run.step_generation(&evaluator, &progress)?;
+        let row = run.step_generation(evaluator, &progress)?;
         write_run_file(dir, &file, &run)?;
+        if let Some(remote) = remote {
+            log_trial_times(dir, row.generation, &remote.take_trial_times())?;
+        }
         let line = format!(
             "{}: generation {:>3}: best {:.1}, mean {:.1}, {} evaluations",
             dir.display(),
@@ -226,6 +277,26 @@ pub fn evolve_in(
     // A run killed after its last checkpoint but before run.json finishes here.
     write_run_file(dir, &file, &run)?;
     Ok(run)
+}
+
+/// Appends one generation's trial times under MPI to `cluster_trials.csv`: which
+/// rank ran each trial and for how long, in trial order.
+fn log_trial_times(dir: &Path, generation: usize, times: &[TrialTime]) -> Result<()> {
+    use std::io::Write;
+    let path = dir.join(CLUSTER_TRIALS_FILE);
+    let mut text = String::new();
+    if !path.exists() {
+        text.push_str("generation,rank,seconds\n");
+    }
+    for t in times {
+        text.push_str(&format!("{generation},{},{:.4}\n", t.rank, t.seconds));
+    }
+    std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .and_then(|mut f| f.write_all(text.as_bytes()))
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Refuses a non-empty `dir` unless `force`, which clears it.

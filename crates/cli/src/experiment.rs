@@ -10,6 +10,7 @@ use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Outcome, World};
 
+use crate::cluster::{Cluster, Remote};
 use crate::output::{load_scenario_on, run_trials};
 
 /// `snakeswarm experiment` subcommands.
@@ -276,28 +277,29 @@ impl Figures {
 }
 
 /// Runs a `snakeswarm experiment` subcommand.
-pub fn experiment(command: ExperimentCommand) -> Result<()> {
+/// Under MPI (`cluster`), the evolutions' trials go to the other ranks.
+pub fn experiment(command: ExperimentCommand, cluster: Option<&Cluster>) -> Result<()> {
     match command {
         ExperimentCommand::Heads(a) => heads(a),
-        ExperimentCommand::Evolve(a) => evolve_runs(a),
+        ExperimentCommand::Evolve(a) => evolve_runs(a, cluster),
     }
 }
 
-fn evolve_runs(a: EvolveRunsArgs) -> Result<()> {
+fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
     use snakeswarm_sim::robot::{GenomeRule, Rule};
     if a.runs == 0 || a.rerun_seeds == 0 {
         bail!("--runs and --rerun-seeds must be at least 1");
     }
-    let mut runs = Vec::new();
-    for k in 0..a.runs {
+    // One evolution, started or picked up where it stopped.
+    let evolve = |k: u64, remote: Option<&Remote>| -> Result<_> {
         let dir = a.out.join(format!("run-{k:02}"));
         let seed = snakeswarm_sim::seed::derive(a.settings.seed, k);
         let run = if dir.join("run.json").is_file() {
-            crate::evolve::evolve_in(&dir, None, a.threads, !a.json)?
+            crate::evolve::evolve_in(&dir, None, a.threads, !a.json, remote)?
         } else {
             let mut settings = a.settings.clone();
             settings.seed = seed;
-            crate::evolve::evolve_in(&dir, Some(&settings), a.threads, !a.json)?
+            crate::evolve::evolve_in(&dir, Some(&settings), a.threads, !a.json, remote)?
         };
         let best = run.best().context("an evolution without a best genome")?;
         let cleared = best
@@ -305,8 +307,18 @@ fn evolve_runs(a: EvolveRunsArgs) -> Result<()> {
             .extras
             .iter()
             .any(|(name, v)| name == "robots_cleared" && *v > 0.0);
-        runs.push((k, seed, dir, best.evaluation.fitness, cleared));
-    }
+        Ok((k, seed, dir, best.evaluation.fitness, cleared))
+    };
+    // Under MPI every evolution steps at once, so that ranks idle at the end of one
+    // generation take trials of another; each gives what it gives alone.
+    let runs = match cluster {
+        Some(cluster) => {
+            cluster.share((0..a.runs).collect(), |k, remote| evolve(k, Some(remote)))?
+        }
+        None => (0..a.runs)
+            .map(|k| evolve(k, None))
+            .collect::<Result<Vec<_>>>()?,
+    };
     // Re-run every best and Algorithm 1 on the same fresh seeds.
     let scenario = Arc::new(snakeswarm_sim::Scenario::from_file(
         &runs[0].2.join("scenario.toml"),

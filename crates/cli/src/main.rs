@@ -4,6 +4,7 @@ mod bench;
 mod calibrate;
 mod check;
 mod climb;
+mod cluster;
 mod evaluate;
 mod evolve;
 mod experiment;
@@ -27,6 +28,11 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Under MPI: the seconds rank 0 waits for one trial before it ends the job,
+    /// taking the rank that holds it for hung.
+    #[cfg(feature = "mpi")]
+    #[arg(long, global = true, default_value_t = 600.0)]
+    rank_timeout: f64,
 }
 
 #[derive(Subcommand)]
@@ -88,7 +94,44 @@ enum ScenarioCommand {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    #[cfg(feature = "mpi")]
+    {
+        let cluster = match cluster::Cluster::join(cli.rank_timeout) {
+            Ok(cluster) => cluster,
+            Err(e) => return fail(e),
+        };
+        if let Some(cluster) = cluster {
+            // Every rank parsed the same command line; only rank 0 runs it.
+            let result = if cluster.is_root() {
+                let result = command(cli.command, Some(&cluster));
+                cluster.release();
+                result
+            } else {
+                cluster.serve()
+            };
+            return match result {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    fail(e);
+                    cluster.abort(1)
+                }
+            };
+        }
+    }
+    match command(cli.command, None) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => fail(e),
+    }
+}
+
+fn fail(e: anyhow::Error) -> ExitCode {
+    eprintln!("error: {e:#}");
+    ExitCode::FAILURE
+}
+
+/// Runs one command; under MPI, `cluster` is the job, on rank 0.
+fn command(command: Command, cluster: Option<&cluster::Cluster>) -> anyhow::Result<()> {
+    match command {
         Command::Run(args) => run::run(args),
         Command::Scenario(ScenarioCommand::Show { scenario }) => {
             // The built-in file already holds every value, with the reasons beside them.
@@ -110,8 +153,8 @@ fn main() -> ExitCode {
         Command::Check(args) => check::check(args),
         Command::Climb(args) => climb::climb_table(args),
         Command::Evaluate(args) => evaluate::evaluate(args),
-        Command::Evolve(args) => evolve::evolve(args),
-        Command::Experiment(command) => experiment::experiment(command),
+        Command::Evolve(args) => evolve::evolve(args, cluster),
+        Command::Experiment(command) => experiment::experiment(command, cluster),
         Command::Fuzz(args) => fuzz::fuzz(args),
         Command::Genome(args) => genome::genome(args),
         Command::Gp(command) => gp::gp(command),
@@ -119,12 +162,5 @@ fn main() -> ExitCode {
         Command::View(args) => view::view(args),
         Command::Sweep(args) => sweep::sweep(args),
         Command::Snapshot(args) => view::snapshot(args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
-        }
     }
 }
