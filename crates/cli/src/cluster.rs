@@ -514,6 +514,10 @@ mod with_mpi {
 
     impl Evaluator for Remote {
         fn evaluate(&self, jobs: &[Job<'_>], progress: &(dyn Fn(usize) + Sync)) -> Vec<Evaluation> {
+            // A batch with no trial would never be answered.
+            if jobs.is_empty() {
+                return Vec::new();
+            }
             let trials = jobs
                 .iter()
                 .enumerate()
