@@ -319,16 +319,8 @@ mod with_mpi {
                                 ));
                             }
                         }
-                        let mut sending = false;
-                        for h in held.iter_mut().flatten() {
-                            sending |= h.sending();
-                        }
-                        if sending {
-                            std::thread::yield_now();
-                        } else {
-                            sleep(wait);
-                            wait = (wait * 2).min(LAST_LOOK);
-                        }
+                        sleep(wait);
+                        wait = (wait * 2).min(LAST_LOOK);
                     }
                 }
             }
@@ -430,9 +422,9 @@ mod with_mpi {
         reply: Sender<FromRoot>,
     }
 
-    /// A trial a rank holds: which, since when, and its send until it completes.
-    /// Sends do not block: a genome over the eager limit waits for the rank to take
-    /// it, and a rank that hangs must not hang rank 0 with it.
+    /// A trial a rank holds: which, since when, and its send. Sends do not block:
+    /// a genome over the eager limit waits for the rank to take it, and a rank that
+    /// hangs must not hang rank 0 with it.
     struct Held {
         run: usize,
         index: usize,
@@ -462,15 +454,6 @@ mod with_mpi {
                 send: Some(send),
                 buffer: pointer,
             }
-        }
-
-        /// Whether the send is still under way; a large message moves only while
-        /// rank 0 calls into MPI, so rank 0 does not sleep while one is.
-        fn sending(&mut self) -> bool {
-            if let Some(send) = self.send.take() {
-                self.send = send.test().err();
-            }
-            self.send.is_some()
         }
     }
 
