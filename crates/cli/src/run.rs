@@ -8,6 +8,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 use serde::Serialize;
 use snakeswarm_sim::record::replay::Recorder;
+use snakeswarm_sim::record::timeline::Timeline;
 use snakeswarm_sim::robot::{GenomeRule, Rule};
 use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::scenario::EngineKind;
@@ -171,7 +172,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         write_atomic(path, &r.finish(&world).to_bytes())?;
     }
     if let (Some(t), Some(dir)) = (timeline, &args.out) {
-        write_atomic(&dir.join("timeline.csv"), t.csv.as_bytes())?;
+        write_atomic(&dir.join("timeline.csv"), t.to_csv().as_bytes())?;
     }
     let wall_s = started.elapsed().as_secs_f64();
     let outcome = world.outcome();
@@ -258,43 +259,5 @@ fn print_human(s: &Summary) {
             "  warning          {} robots left the arena (a physics failure)",
             o.robots_escaped
         );
-    }
-}
-
-/// `timeline.csv`: one row per robot per simulated second, so that any robot's
-/// hormone can be plotted against what it sensed.
-struct Timeline {
-    csv: String,
-}
-
-impl Timeline {
-    fn new() -> Self {
-        Self {
-            csv: String::from(
-                "time_s,robot,state,impatience,x,y,z,lowestPH,requests,largestModuleSize,moduleImpact,activity\n",
-            ),
-        }
-    }
-
-    fn record(&mut self, world: &World) {
-        use std::fmt::Write;
-        for (i, r) in world.robots().iter().enumerate() {
-            let [x, y, z] = r.pose.position;
-            let h = world.hormone_of(i).unwrap_or_default();
-            let p = h.perception;
-            // Writing to a String cannot fail.
-            let _ = writeln!(
-                self.csv,
-                "{:.3},{i},{},{:.4},{x:.4},{y:.4},{z:.4},{:.2},{},{},{},{}",
-                world.time(),
-                r.state.number(),
-                h.impatience,
-                p.lowest_ph,
-                p.requests,
-                p.largest_module_size,
-                p.module_impact,
-                r.activity
-            );
-        }
     }
 }

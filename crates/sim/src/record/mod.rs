@@ -1,9 +1,11 @@
-//! What a trial shows and leaves behind for later: snapshot images and replays.
+//! What a trial shows and leaves behind for later: snapshot images, replays and
+//! the timeline.
 //! Recorders only read the world.
 
 pub mod plot;
 pub mod replay;
 pub mod snapshot;
+pub mod timeline;
 
 use crate::World;
 use crate::arena::{Arena, BoxKind};
