@@ -29,11 +29,12 @@
 //!   with Rust's shortest round-trip formatting, so reading gives back the
 //!   very same `f64`; integers are written as whole numbers.
 //!
-//! The reader is a small, strict parser of this subset of XML (declaration,
-//! comments, elements, attributes, text, the five predefined entities and
-//! character references); DOCTYPE and CDATA are refused. It never recurses
-//! on document depth and never panics on input: every problem comes back as
-//! an [`XmlError`] with the 1-based line it was found on.
+//! The reader parses with roxmltree, which refuses a DOCTYPE, and then checks
+//! the document against this format and the primitive set. Its recursion is
+//! bounded by the depth limit, not by the document, and it never panics on
+//! input: every problem comes back as an [`XmlError`] with the 1-based line
+//! it was found on. The writer is plain string building, which keeps the
+//! format's indentation and constants exactly as documented here.
 
 use std::fmt::Write as _;
 
@@ -237,29 +238,6 @@ fn write_tree(out: &mut String, tree: &Tree, primitives: &PrimitiveSet, base: us
 // ---------------------------------------------------------------------------
 // Reading
 
-enum Event {
-    Start {
-        name: String,
-        attrs: Vec<(String, String)>,
-        empty: bool,
-        line: usize,
-    },
-    End {
-        name: String,
-        line: usize,
-    },
-    Text {
-        text: String,
-        line: usize,
-    },
-}
-
-struct Lexer<'a> {
-    src: &'a str,
-    pos: usize,
-    line: usize,
-}
-
 fn err(line: usize, kind: XmlErrorKind) -> XmlError {
     XmlError { line, kind }
 }
@@ -268,284 +246,195 @@ fn syntax(line: usize, msg: impl Into<String>) -> XmlError {
     err(line, XmlErrorKind::Syntax(msg.into()))
 }
 
-impl<'a> Lexer<'a> {
-    fn new(src: &'a str) -> Self {
-        let src = src.strip_prefix('\u{feff}').unwrap_or(src);
-        Self {
-            src,
-            pos: 0,
-            line: 1,
-        }
+/// Most XML nodes (elements, text, comments) a genome document may hold: far
+/// above any genome within the limits, low enough that a huge document is
+/// refused before it fills memory.
+const DOCUMENT_NODES_LIMIT: u32 = 1 << 20;
+
+/// A parsed document and what the reader needs of it: lines, and the limits.
+struct Reader<'a, 'input> {
+    doc: &'a roxmltree::Document<'input>,
+    primitives: &'a PrimitiveSet,
+    limits: &'a Limits,
+    namespace: Option<&'a str>,
+}
+
+impl<'a, 'input> Reader<'a, 'input> {
+    /// The 1-based line where `node` starts.
+    fn line(&self, node: roxmltree::Node<'_, '_>) -> usize {
+        self.doc.text_pos_at(node.range().start).row as usize
     }
 
-    fn bytes(&self) -> &'a [u8] {
-        self.src.as_bytes()
-    }
-
-    fn peek(&self) -> Option<u8> {
-        self.bytes().get(self.pos).copied()
-    }
-
-    fn starts_with(&self, s: &str) -> bool {
-        self.src[self.pos..].starts_with(s)
-    }
-
-    fn advance(&mut self, n: usize) {
-        let end = (self.pos + n).min(self.src.len());
-        self.line += self.bytes()[self.pos..end]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        self.pos = end;
-    }
-
-    fn skip_ws(&mut self) {
-        while let Some(b) = self.peek() {
-            if b.is_ascii_whitespace() {
-                self.advance(1);
-            } else {
-                break;
-            }
-        }
-    }
-
-    /// Skips past `terminator`, or fails with `what` if the input ends first.
-    fn skip_past(&mut self, terminator: &str, what: &str) -> Result<(), XmlError> {
-        match self.src[self.pos..].find(terminator) {
-            Some(i) => {
-                self.advance(i + terminator.len());
-                Ok(())
-            }
-            None => Err(syntax(self.line, format!("unterminated {what}"))),
-        }
-    }
-
-    fn name(&mut self) -> Result<String, XmlError> {
-        let start = self.pos;
-        while let Some(b) = self.peek() {
-            if b.is_ascii_alphanumeric() || matches!(b, b'_' | b'-' | b'.' | b':') || b >= 0x80 {
-                self.advance(1);
-            } else {
-                break;
-            }
-        }
-        if start == self.pos {
-            return Err(syntax(self.line, "expected a name"));
-        }
-        Ok(self.src[start..self.pos].to_string())
-    }
-
-    fn next(&mut self) -> Result<Option<Event>, XmlError> {
-        loop {
-            let Some(b) = self.peek() else {
-                return Ok(None);
-            };
-            if b != b'<' {
-                let line = self.line;
-                let start = self.pos;
-                let end = self.src[start..]
-                    .find('<')
-                    .map_or(self.src.len(), |i| start + i);
-                let raw = &self.src[start..end];
-                let text = unescape(raw, line)?;
-                self.advance(end - start);
-                return Ok(Some(Event::Text { text, line }));
-            }
-            if self.starts_with("<?") {
-                self.skip_past("?>", "processing instruction")?;
-                continue;
-            }
-            if self.starts_with("<!--") {
-                self.skip_past("-->", "comment")?;
-                continue;
-            }
-            if self.starts_with("<!") {
-                return Err(syntax(self.line, "DOCTYPE and CDATA are not supported"));
-            }
-            let line = self.line;
-            if self.starts_with("</") {
-                self.advance(2);
-                let name = self.name()?;
-                self.skip_ws();
-                if self.peek() != Some(b'>') {
-                    return Err(syntax(self.line, format!("expected `>` to close </{name}")));
-                }
-                self.advance(1);
-                return Ok(Some(Event::End { name, line }));
-            }
-            self.advance(1);
-            let name = self.name()?;
-            let mut attrs: Vec<(String, String)> = Vec::new();
-            loop {
-                let had_ws = self.peek().is_some_and(|b| b.is_ascii_whitespace());
-                self.skip_ws();
-                match self.peek() {
-                    None => return Err(syntax(self.line, format!("unterminated <{name}>"))),
-                    Some(b'>') => {
-                        self.advance(1);
-                        return Ok(Some(Event::Start {
-                            name,
-                            attrs,
-                            empty: false,
-                            line,
-                        }));
-                    }
-                    Some(b'/') => {
-                        self.advance(1);
-                        if self.peek() != Some(b'>') {
-                            return Err(syntax(self.line, "expected `>` after `/`"));
-                        }
-                        self.advance(1);
-                        return Ok(Some(Event::Start {
-                            name,
-                            attrs,
-                            empty: true,
-                            line,
-                        }));
-                    }
-                    Some(_) => {
-                        if !had_ws {
-                            return Err(syntax(self.line, "expected whitespace before attribute"));
-                        }
-                        let attr = self.name()?;
-                        self.skip_ws();
-                        if self.peek() != Some(b'=') {
-                            return Err(syntax(self.line, format!("expected `=` after `{attr}`")));
-                        }
-                        self.advance(1);
-                        self.skip_ws();
-                        let quote = match self.peek() {
-                            Some(q @ (b'"' | b'\'')) => q,
-                            _ => {
-                                return Err(syntax(self.line, "expected a quoted attribute value"));
-                            }
-                        };
-                        self.advance(1);
-                        let start = self.pos;
-                        let Some(len) = self.src[start..].find(quote as char) else {
-                            return Err(syntax(self.line, "unterminated attribute value"));
-                        };
-                        let raw = &self.src[start..start + len];
-                        if raw.contains('<') {
-                            return Err(syntax(self.line, "`<` inside an attribute value"));
-                        }
-                        let value = unescape(raw, self.line)?;
-                        self.advance(len + 1);
-                        if attrs.iter().any(|(a, _)| *a == attr) {
-                            return Err(syntax(line, format!("duplicate attribute `{attr}`")));
-                        }
-                        attrs.push((attr, value));
-                    }
+    /// `node`'s element children; text between them must be blank, and
+    /// comments and processing instructions are skipped.
+    fn elements(
+        &self,
+        node: roxmltree::Node<'a, 'input>,
+    ) -> Result<Vec<roxmltree::Node<'a, 'input>>, XmlError> {
+        let mut out = Vec::new();
+        for child in node.children() {
+            if child.is_element() {
+                out.push(self.in_namespace(child)?);
+            } else if let Some(text) = child.text().filter(|_| child.is_text()) {
+                let t = text.trim();
+                if !t.is_empty() {
+                    let shown: String = t.chars().take(40).collect();
+                    return Err(err(self.line(child), XmlErrorKind::UnexpectedText(shown)));
                 }
             }
         }
+        Ok(out)
     }
-}
 
-fn unescape(raw: &str, line: usize) -> Result<String, XmlError> {
-    if !raw.contains('&') {
-        return Ok(raw.to_string());
+    /// `node`, an element, once its namespace is checked to be the genome's.
+    fn in_namespace(
+        &self,
+        node: roxmltree::Node<'a, 'input>,
+    ) -> Result<roxmltree::Node<'a, 'input>, XmlError> {
+        match node.tag_name().namespace() {
+            ns if ns == self.namespace => Ok(node),
+            ns => Err(err(
+                self.line(node),
+                XmlErrorKind::Namespace(ns.unwrap_or("").to_string()),
+            )),
+        }
     }
-    let mut out = String::with_capacity(raw.len());
-    let mut rest = raw;
-    while let Some(i) = rest.find('&') {
-        out.push_str(&rest[..i]);
-        rest = &rest[i + 1..];
-        let Some(j) = rest.find(';') else {
-            return Err(syntax(line, "unterminated entity reference"));
-        };
-        let entity = &rest[..j];
-        let c = match entity {
-            "amp" => '&',
-            "lt" => '<',
-            "gt" => '>',
-            "quot" => '"',
-            "apos" => '\'',
-            _ => {
-                let code = if let Some(hex) = entity.strip_prefix("#x") {
-                    u32::from_str_radix(hex, 16).ok()
-                } else if let Some(dec) = entity.strip_prefix('#') {
-                    dec.parse::<u32>().ok()
-                } else {
-                    None
-                };
-                code.and_then(char::from_u32)
-                    .ok_or_else(|| syntax(line, format!("unknown entity `&{entity};`")))?
-            }
-        };
-        out.push(c);
-        rest = &rest[j + 1..];
-    }
-    out.push_str(rest);
-    Ok(out)
-}
 
-/// What an open node element will become.
-enum Pending {
-    Func { arity: u8 },
-    Var,
-    Const { erc: u16 },
-    Random,
-}
-
-struct Frame {
-    name: String,
-    line: usize,
-    /// Index of this element's node in the tree's prefix array.
-    slot: usize,
-    kind: Pending,
-    children: usize,
-    text: String,
-}
-
-fn take_attrs(
-    element: &str,
-    attrs: Vec<(String, String)>,
-    allowed: &[&str],
-    line: usize,
-) -> Result<Vec<(String, String)>, XmlError> {
-    for (a, _) in &attrs {
-        if !allowed.contains(&a.as_str()) {
-            return Err(err(
-                line,
+    /// Checks that `node` has only `allowed` attributes.
+    fn allow_attributes(
+        &self,
+        node: roxmltree::Node<'_, '_>,
+        allowed: &[&str],
+    ) -> Result<(), XmlError> {
+        match node.attributes().find(|a| !allowed.contains(&a.name())) {
+            None => Ok(()),
+            Some(a) => Err(err(
+                self.line(node),
                 XmlErrorKind::UnexpectedAttribute {
-                    element: element.to_string(),
-                    attribute: a.clone(),
+                    element: node.tag_name().name().to_string(),
+                    attribute: a.name().to_string(),
                 },
-            ));
+            )),
         }
     }
-    Ok(attrs)
-}
 
-fn required(
-    element: &str,
-    attrs: &[(String, String)],
-    attribute: &str,
-    line: usize,
-) -> Result<String, XmlError> {
-    attrs
-        .iter()
-        .find(|(a, _)| a == attribute)
-        .map(|(_, v)| v.clone())
-        .ok_or_else(|| {
+    /// The value of `node`'s attribute `name`, which it must have, and no other.
+    fn only_attribute(
+        &self,
+        node: roxmltree::Node<'_, '_>,
+        name: &str,
+    ) -> Result<String, XmlError> {
+        self.allow_attributes(node, &[name])?;
+        node.attribute(name).map(str::to_string).ok_or_else(|| {
             err(
-                line,
+                self.line(node),
                 XmlErrorKind::MissingAttribute {
-                    element: element.to_string(),
-                    attribute: attribute.to_string(),
+                    element: node.tag_name().name().to_string(),
+                    attribute: name.to_string(),
                 },
             )
         })
-}
+    }
 
-fn blank_or_err(text: &str, line: usize) -> Result<(), XmlError> {
-    let t = text.trim();
-    if t.is_empty() {
+    /// Checks that a terminal has no element children (and, unless it is a
+    /// constant, whose text is its value, no text).
+    fn terminal(&self, el: roxmltree::Node<'_, '_>, text_allowed: bool) -> Result<(), XmlError> {
+        let elements = el.children().filter(|c| c.is_element()).count();
+        for child in el.children() {
+            if child.is_element() {
+                return Err(err(
+                    self.line(child),
+                    XmlErrorKind::WrongArity {
+                        name: el.tag_name().name().to_string(),
+                        expected: 0,
+                        found: elements,
+                    },
+                ));
+            }
+        }
+        if !text_allowed {
+            self.elements(el)?;
+        }
         Ok(())
-    } else {
-        let shown: String = t.chars().take(40).collect();
-        Err(err(line, XmlErrorKind::UnexpectedText(shown)))
+    }
+
+    /// Reads the node element `el` at `depth`, and then its children, into
+    /// `nodes` in prefix order. Recursion is bounded by the depth limit.
+    fn node(
+        &self,
+        el: roxmltree::Node<'a, 'input>,
+        depth: usize,
+        nodes: &mut Vec<Node>,
+    ) -> Result<(), XmlError> {
+        let line = self.line(el);
+        if depth > self.limits.max_depth {
+            return Err(err(line, XmlErrorKind::TooDeep(self.limits.max_depth)));
+        }
+        if nodes.len() >= self.limits.max_nodes {
+            return Err(err(line, XmlErrorKind::TooManyNodes(self.limits.max_nodes)));
+        }
+        let name = el.tag_name().name();
+        let p = self.primitives;
+        let node = match name {
+            "var" => {
+                let v = self.only_attribute(el, "name")?;
+                let i = p
+                    .variable_index(&v)
+                    .ok_or_else(|| err(line, XmlErrorKind::UnknownVariable(v.clone())))?;
+                self.terminal(el, false)?;
+                Node::Var(i as u16)
+            }
+            "const" => {
+                let t = self.only_attribute(el, "type")?;
+                let e = p
+                    .erc_index(&t)
+                    .ok_or_else(|| err(line, XmlErrorKind::UnknownConstantType(t.clone())))?;
+                self.terminal(el, true)?;
+                let text: String = el
+                    .children()
+                    .filter(|c| c.is_text())
+                    .filter_map(|c| c.text())
+                    .collect();
+                let value = parse_constant(&text, &p.ercs()[e], line)?;
+                Node::Const {
+                    erc: e as u16,
+                    value,
+                }
+            }
+            "random" if p.has_random_terminal() => {
+                self.allow_attributes(el, &[])?;
+                self.terminal(el, false)?;
+                Node::Random
+            }
+            other => {
+                let id = p
+                    .function_index(other)
+                    .ok_or_else(|| err(line, XmlErrorKind::UnknownElement(other.to_string())))?;
+                self.allow_attributes(el, &[])?;
+                let arity = p.functions()[id].arity;
+                nodes.push(Node::Func {
+                    id: id as u16,
+                    arity,
+                });
+                let children = self.elements(el)?;
+                for child in &children {
+                    self.node(*child, depth + 1, nodes)?;
+                }
+                if children.len() != arity as usize {
+                    return Err(err(
+                        line,
+                        XmlErrorKind::WrongArity {
+                            name: other.to_string(),
+                            expected: arity as usize,
+                            found: children.len(),
+                        },
+                    ));
+                }
+                return Ok(());
+            }
+        };
+        nodes.push(node);
+        Ok(())
     }
 }
 
@@ -615,99 +504,98 @@ pub fn read_genome_named(
     primitives: &PrimitiveSet,
     limits: &Limits,
 ) -> Result<(Vec<String>, Vec<usize>, Genome), XmlError> {
-    let mut lx = Lexer::new(xml);
-    // Prologue: blanks and comments up to the root.
-    let (root_attrs, root_line) = loop {
-        match lx.next()? {
-            None => return Err(syntax(lx.line, "no <genome> element")),
-            Some(Event::Text { text, line }) => blank_or_err(&text, line)?,
-            Some(Event::End { name, line }) => {
-                return Err(syntax(line, format!("unexpected </{name}>")));
-            }
-            Some(Event::Start {
-                name,
-                attrs,
-                empty,
-                line,
-            }) => {
-                if name != "genome" {
-                    return Err(err(line, XmlErrorKind::UnknownElement(name)));
-                }
-                let attrs = take_attrs("genome", attrs, &["xmlns", "trees"], line)?;
-                if empty {
-                    return Err(err(
-                        line,
-                        XmlErrorKind::TreeMismatch("genome has no trees".into()),
-                    ));
-                }
-                break (attrs, line);
-            }
-        }
+    let options = roxmltree::ParsingOptions {
+        allow_dtd: false,
+        nodes_limit: DOCUMENT_NODES_LIMIT,
+        ..Default::default()
     };
-    if let Some((_, ns)) = root_attrs.iter().find(|(a, _)| a == "xmlns")
+    let doc = roxmltree::Document::parse_with_options(xml, options).map_err(|e| {
+        // roxmltree places these at the start; the line is where they show.
+        let line_of = |at: usize| 1 + xml[..at].matches('\n').count();
+        match e {
+            roxmltree::Error::UnclosedRootNode | roxmltree::Error::UnexpectedEndOfStream => syntax(
+                line_of(xml.len()),
+                "the document ends inside an element that is never closed",
+            ),
+            roxmltree::Error::NoRootNode => syntax(line_of(xml.len()), "no <genome> element"),
+            roxmltree::Error::DtdDetected => syntax(
+                line_of(xml.find("<!DOCTYPE").unwrap_or(0)),
+                "a DOCTYPE is not allowed in a genome",
+            ),
+            e => syntax(e.pos().row as usize, e.to_string()),
+        }
+    })?;
+    let root = doc.root_element();
+    let reader = Reader {
+        doc: &doc,
+        primitives,
+        limits,
+        namespace: root.tag_name().namespace(),
+    };
+    let root_line = reader.line(root);
+    if root.tag_name().name() != "genome" {
+        return Err(err(
+            root_line,
+            XmlErrorKind::UnknownElement(root.tag_name().name().to_string()),
+        ));
+    }
+    if let Some(ns) = reader.namespace
         && ns != NAMESPACE
     {
-        return Err(err(root_line, XmlErrorKind::Namespace(ns.clone())));
+        return Err(err(root_line, XmlErrorKind::Namespace(ns.to_string())));
     }
-    let declared_trees = match root_attrs.iter().find(|(a, _)| a == "trees") {
+    // Namespace declarations are not attributes to roxmltree, so `xmlns` needs no allowing.
+    reader.allow_attributes(root, &["trees"])?;
+    let declared_trees = match root.attribute("trees") {
         None => None,
-        Some((_, v)) => Some(v.trim().parse::<usize>().map_err(|_| {
+        Some(v) => Some(v.trim().parse::<usize>().map_err(|_| {
             err(
                 root_line,
                 XmlErrorKind::Syntax(format!("`trees` must be a count, found `{v}`")),
             )
         })?),
     };
-
+    let tree_elements = reader.elements(root)?;
+    if tree_elements.is_empty() {
+        return Err(err(
+            root_line,
+            XmlErrorKind::TreeMismatch("genome has no trees".into()),
+        ));
+    }
     let mut names = Vec::new();
     let mut lines = Vec::new();
     let mut trees = Vec::new();
-    // Body of <genome>: <tree> elements.
-    loop {
-        match lx.next()? {
-            None => return Err(syntax(lx.line, "document ends inside <genome>")),
-            Some(Event::Text { text, line }) => blank_or_err(&text, line)?,
-            Some(Event::End { name, line }) => {
-                if name != "genome" {
-                    return Err(syntax(
-                        line,
-                        format!("mismatched </{name}>, expected </genome>"),
-                    ));
-                }
-                break;
-            }
-            Some(Event::Start {
-                name,
-                attrs,
-                empty,
+    for el in tree_elements {
+        let line = reader.line(el);
+        if el.tag_name().name() != "tree" {
+            return Err(err(
                 line,
-            }) => {
-                if name != "tree" {
-                    return Err(err(line, XmlErrorKind::UnknownElement(name)));
-                }
-                let attrs = take_attrs("tree", attrs, &["name"], line)?;
-                let tree_name = required("tree", &attrs, "name", line)?;
-                if empty {
-                    return Err(err(
-                        line,
-                        XmlErrorKind::TreeMismatch(format!("tree `{tree_name}` is empty")),
-                    ));
-                }
-                let tree = read_tree(&mut lx, primitives, limits, line)?;
-                names.push(tree_name);
-                lines.push(line);
-                trees.push(tree);
-            }
+                XmlErrorKind::UnknownElement(el.tag_name().name().to_string()),
+            ));
         }
-    }
-    // Epilogue: nothing but blanks and comments.
-    while let Some(ev) = lx.next()? {
-        match ev {
-            Event::Text { text, line } => blank_or_err(&text, line)?,
-            Event::Start { name, line, .. } | Event::End { name, line } => {
-                return Err(syntax(line, format!("<{name}> after the end of <genome>")));
+        let tree_name = reader.only_attribute(el, "name")?;
+        let root_nodes = reader.elements(el)?;
+        let root_node = match root_nodes.as_slice() {
+            [] => {
+                return Err(err(
+                    line,
+                    XmlErrorKind::TreeMismatch(format!("tree `{tree_name}` is empty")),
+                ));
             }
-        }
+            [one] => *one,
+            [_, second, ..] => {
+                return Err(err(
+                    reader.line(*second),
+                    XmlErrorKind::TreeMismatch("a <tree> holds exactly one root node".into()),
+                ));
+            }
+        };
+        let mut nodes = Vec::new();
+        reader.node(root_node, 0, &mut nodes)?;
+        let tree = Tree::from_nodes(nodes).map_err(|e| syntax(line, e.to_string()))?;
+        names.push(tree_name);
+        lines.push(line);
+        trees.push(tree);
     }
     if let Some(n) = declared_trees
         && n != trees.len()
@@ -718,173 +606,4 @@ pub fn read_genome_named(
         ));
     }
     Ok((names, lines, Genome::new(trees)))
-}
-
-/// Reads the single node element inside a `<tree>` and the closing `</tree>`.
-fn read_tree(
-    lx: &mut Lexer<'_>,
-    primitives: &PrimitiveSet,
-    limits: &Limits,
-    tree_line: usize,
-) -> Result<Tree, XmlError> {
-    let mut nodes: Vec<Node> = Vec::new();
-    let mut stack: Vec<Frame> = Vec::new();
-    let mut roots = 0usize;
-    loop {
-        let Some(ev) = lx.next()? else {
-            return Err(syntax(lx.line, "document ends inside <tree>"));
-        };
-        match ev {
-            Event::Text { text, line } => match stack.last_mut() {
-                Some(f) if matches!(f.kind, Pending::Const { .. }) => f.text.push_str(&text),
-                _ => blank_or_err(&text, line)?,
-            },
-            Event::Start {
-                name,
-                attrs,
-                empty,
-                line,
-            } => {
-                if stack.is_empty() {
-                    roots += 1;
-                    if roots > 1 {
-                        return Err(err(
-                            line,
-                            XmlErrorKind::TreeMismatch(
-                                "a <tree> holds exactly one root node".into(),
-                            ),
-                        ));
-                    }
-                }
-                if let Some(parent) = stack.last_mut() {
-                    match parent.kind {
-                        Pending::Func { .. } => parent.children += 1,
-                        _ => {
-                            return Err(err(
-                                line,
-                                XmlErrorKind::WrongArity {
-                                    name: parent.name.clone(),
-                                    expected: 0,
-                                    found: parent.children + 1,
-                                },
-                            ));
-                        }
-                    }
-                }
-                if stack.len() > limits.max_depth {
-                    return Err(err(line, XmlErrorKind::TooDeep(limits.max_depth)));
-                }
-                if nodes.len() >= limits.max_nodes {
-                    return Err(err(line, XmlErrorKind::TooManyNodes(limits.max_nodes)));
-                }
-                let (kind, node) = match name.as_str() {
-                    "var" => {
-                        let attrs = take_attrs("var", attrs, &["name"], line)?;
-                        let v = required("var", &attrs, "name", line)?;
-                        let i = primitives
-                            .variable_index(&v)
-                            .ok_or_else(|| err(line, XmlErrorKind::UnknownVariable(v.clone())))?;
-                        (Pending::Var, Node::Var(i as u16))
-                    }
-                    "const" => {
-                        let attrs = take_attrs("const", attrs, &["type"], line)?;
-                        let t = required("const", &attrs, "type", line)?;
-                        let e = primitives.erc_index(&t).ok_or_else(|| {
-                            err(line, XmlErrorKind::UnknownConstantType(t.clone()))
-                        })?;
-                        (
-                            Pending::Const { erc: e as u16 },
-                            Node::Const {
-                                erc: e as u16,
-                                value: 0.0,
-                            },
-                        )
-                    }
-                    "random" if primitives.has_random_terminal() => {
-                        take_attrs("random", attrs, &[], line)?;
-                        (Pending::Random, Node::Random)
-                    }
-                    other => {
-                        let id = primitives.function_index(other).ok_or_else(|| {
-                            err(line, XmlErrorKind::UnknownElement(other.to_string()))
-                        })?;
-                        take_attrs(other, attrs, &[], line)?;
-                        let arity = primitives.functions()[id].arity;
-                        (
-                            Pending::Func { arity },
-                            Node::Func {
-                                id: id as u16,
-                                arity,
-                            },
-                        )
-                    }
-                };
-                nodes.push(node);
-                let frame = Frame {
-                    name,
-                    line,
-                    slot: nodes.len() - 1,
-                    kind,
-                    children: 0,
-                    text: String::new(),
-                };
-                if empty {
-                    close(frame, &mut nodes, primitives)?;
-                } else {
-                    stack.push(frame);
-                }
-            }
-            Event::End { name, line } => match stack.pop() {
-                Some(frame) => {
-                    if frame.name != name {
-                        return Err(syntax(
-                            line,
-                            format!("mismatched </{name}>, expected </{}>", frame.name),
-                        ));
-                    }
-                    close(frame, &mut nodes, primitives)?;
-                }
-                None => {
-                    if name != "tree" {
-                        return Err(syntax(
-                            line,
-                            format!("mismatched </{name}>, expected </tree>"),
-                        ));
-                    }
-                    if roots == 0 {
-                        return Err(err(
-                            tree_line,
-                            XmlErrorKind::TreeMismatch("empty <tree>".into()),
-                        ));
-                    }
-                    return Tree::from_nodes(nodes).map_err(|e| syntax(tree_line, e.to_string()));
-                }
-            },
-        }
-    }
-}
-
-/// Finishes an element: checks its children and fills in a constant's value.
-fn close(frame: Frame, nodes: &mut [Node], primitives: &PrimitiveSet) -> Result<(), XmlError> {
-    match frame.kind {
-        Pending::Func { arity, .. } => {
-            if frame.children != arity as usize {
-                return Err(err(
-                    frame.line,
-                    XmlErrorKind::WrongArity {
-                        name: frame.name,
-                        expected: arity as usize,
-                        found: frame.children,
-                    },
-                ));
-            }
-        }
-        Pending::Const { erc } => {
-            let e = &primitives.ercs()[erc as usize];
-            let value = parse_constant(&frame.text, e, frame.line)?;
-            nodes[frame.slot] = Node::Const { erc, value };
-        }
-        Pending::Var | Pending::Random => {}
-    }
-    Ok(())
 }

@@ -117,6 +117,12 @@ fn read1(xml: &str) -> Result<Genome, snakeswarm_gp::XmlError> {
 fn lenient_about_whitespace_quotes_comments_and_optional_attributes() {
     let g = read1(GOOD).unwrap();
     assert_eq!(g.trees[0].len(), 3);
+    // Comments inside elements, entities and character references are XML too.
+    let commented = GOOD
+        .replace("<sub>", "<sub><!-- lowestPH - 7 -->")
+        .replace(" 7 <", " &#55;<!-- seven --> <")
+        .replace("'lowestPH'", "'lowest&#80;H'");
+    assert_eq!(read1(&commented).unwrap(), g);
 }
 
 /// Each class of malformed document, the line it must be reported on, and a

@@ -121,13 +121,25 @@ def test_the_timeline_is_timeline_csv_as_arrays(cli, tmp_path):
 
 
 def test_ctrl_c_stops_a_long_trial():
+    # The child says when it is about to start the trial, so that the signal
+    # reaches it inside run() however slowly it started.
     child = subprocess.Popen(
-        [sys.executable, "-c", "import snakeswarm; snakeswarm.run('corridor', seconds=100000)"],
+        [
+            sys.executable,
+            "-c",
+            "import snakeswarm; print('running', flush=True); "
+            "snakeswarm.run('corridor', seconds=100000)",
+        ],
+        stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(2.0)
-    child.send_signal(signal.SIGINT)
-    _, err = child.communicate(timeout=20)
+    try:
+        assert child.stdout.readline().strip() == "running"
+        time.sleep(1.0)
+        child.send_signal(signal.SIGINT)
+        _, err = child.communicate(timeout=60)
+    finally:
+        child.kill()
     assert child.returncode != 0
     assert "KeyboardInterrupt" in err
