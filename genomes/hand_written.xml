@@ -3,7 +3,7 @@
      show the format and as a baseline: impatience grows with explored ground
      (lowestPH), and a chain smaller than the largest known (moduleImpact) leaves.
      It is deliberately naive (its Snakebots break up at once on explored ground).
-     snakeswarm run --controller genomes/hand_written.xml -->
+     Run it with `snakeswarm run`, naming this file as the controller. -->
 <genome xmlns="urn:snakeswarm:gp:genome:1" trees="5">
   <tree name="state0">
     <div><var name="lowestPH"/><const type="int">100</const></div>
