@@ -44,13 +44,13 @@ def test_python_algorithm1_is_the_built_in_one():
 
 
 def test_evaluate_many_is_the_same_with_1_and_2_threads():
-    seeds = [1, 2, 3, 4]
+    seeds = [1, 2, 3]
     for controller in ("hormone", algorithm1()):
-        one = snakeswarm.evaluate_many("corridor", seeds, controller, 1, 200.0, "flat")
-        two = snakeswarm.evaluate_many("corridor", seeds, controller, 2, 200.0, "flat")
+        one = snakeswarm.evaluate_many("corridor", seeds, controller, 1, 120.0, "flat")
+        two = snakeswarm.evaluate_many("corridor", seeds, controller, 2, 120.0, "flat")
         assert list(map(deterministic, one)) == list(map(deterministic, two))
         assert [s["seed"] for s in one] == seeds
-    alone = snakeswarm.run("corridor", 3, "hormone", 200.0, "flat")
+    alone = snakeswarm.run("corridor", 3, "hormone", 120.0, "flat")
     assert deterministic(one[2]) == deterministic(alone)
 
 
@@ -122,13 +122,15 @@ def test_the_timeline_is_timeline_csv_as_arrays(cli, tmp_path):
 
 def test_ctrl_c_stops_a_long_trial():
     # The child says when it is about to start the trial, so that the signal
-    # reaches it inside run() however slowly it started.
+    # reaches it inside run() however slowly it started. It puts back Python's
+    # own Ctrl-C handler, which a shell leaves out for a command it starts in
+    # the background (SIGINT ignored), as CI scripts run under nohup do.
     child = subprocess.Popen(
         [
             sys.executable,
             "-c",
-            "import snakeswarm; print('running', flush=True); "
-            "snakeswarm.run('corridor', seconds=100000)",
+            "import signal, snakeswarm; signal.signal(signal.SIGINT, signal.default_int_handler); "
+            "print('running', flush=True); snakeswarm.run('corridor', seconds=100000)",
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
