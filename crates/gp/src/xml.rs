@@ -339,18 +339,15 @@ impl<'a, 'input> Reader<'a, 'input> {
     /// Checks that a terminal has no element children (and, unless it is a
     /// constant, whose text is its value, no text).
     fn terminal(&self, el: roxmltree::Node<'_, '_>, text_allowed: bool) -> Result<(), XmlError> {
-        let elements = el.children().filter(|c| c.is_element()).count();
-        for child in el.children() {
-            if child.is_element() {
-                return Err(err(
-                    self.line(child),
-                    XmlErrorKind::WrongArity {
-                        name: el.tag_name().name().to_string(),
-                        expected: 0,
-                        found: elements,
-                    },
-                ));
-            }
+        if let Some(first) = el.children().find(|c| c.is_element()) {
+            return Err(err(
+                self.line(first),
+                XmlErrorKind::WrongArity {
+                    name: el.tag_name().name().to_string(),
+                    expected: 0,
+                    found: el.children().filter(|c| c.is_element()).count(),
+                },
+            ));
         }
         if !text_allowed {
             self.elements(el)?;
