@@ -11,7 +11,7 @@ pub mod snakebot;
 pub mod swarm;
 
 pub use assemble::AssembleBrain;
-pub use docking::{Docking, DockingEvent, DockingParams, ModuleSizes, Phase, Trilateration};
+pub use docking::{DVec2, Docking, DockingEvent, DockingParams, ModuleSizes, Phase, Trilateration};
 pub use evolved::GenomeRule;
 pub use hormone::{HormoneBrain, HormoneReading, Impatience};
 pub use increment::{Algorithm1, HormonePerception, Increment, Rule};

@@ -14,7 +14,7 @@ pub(super) struct Approach {
     pub(super) chain_size: usize,
     pub(super) samples: Trilateration,
     /// The waiting robot's centre in this robot's odometry frame, once trusted.
-    pub(super) target: Option<[f64; 2]>,
+    pub(super) target: Option<DVec2>,
     pub(super) last_range: Option<f64>,
     pub(super) stage: Stage,
     pub(super) heard: f64,
@@ -65,20 +65,20 @@ impl Approach {
         }
     }
 
-    pub(super) fn axis(&self) -> ([f64; 2], [f64; 2]) {
-        let u = [self.heading.cos(), self.heading.sin()];
-        (u, [-u[1], u[0]])
+    pub(super) fn axis(&self) -> (DVec2, DVec2) {
+        let u = DVec2::from_angle(self.heading);
+        (u, u.perp())
     }
 
     /// The docked position: one diameter behind the waiting robot's centre.
-    pub(super) fn dock_point(&self, params: &DockingParams, target: [f64; 2]) -> [f64; 2] {
+    pub(super) fn dock_point(&self, params: &DockingParams, target: DVec2) -> DVec2 {
         let (u, _) = self.axis();
-        sub(target, scale(u, params.diameter))
+        target - u * params.diameter
     }
 
-    pub(super) fn standoff_point(&self, params: &DockingParams, target: [f64; 2]) -> [f64; 2] {
+    pub(super) fn standoff_point(&self, params: &DockingParams, target: DVec2) -> DVec2 {
         let (u, _) = self.axis();
-        sub(target, scale(u, params.diameter + params.spec.standoff))
+        target - u * (params.diameter + params.spec.standoff)
     }
 
     pub(super) fn drive(&mut self, params: &DockingParams, p: &Perception, a: &mut Actuation) {
@@ -92,7 +92,7 @@ impl Approach {
         if let Some(t) = self.samples.estimate() {
             self.target = Some(t);
         }
-        let me = p.odometry;
+        let me = DVec2::from(p.odometry);
         let stage = self.stage;
         self.stage = match (stage, self.target) {
             (Stage::Localising { since }, None) => {
@@ -109,7 +109,7 @@ impl Approach {
             (_, None) => Stage::Localising { since: p.time },
             (Stage::ToStandoff, Some(t)) => self.drive_to_standoff(params, p, a, t),
             (Stage::Align, Some(t)) => {
-                if distance(me, self.standoff_point(params, t)) > 0.03 {
+                if me.distance(self.standoff_point(params, t)) > 0.03 {
                     Stage::ToStandoff
                 } else {
                     let error = wrap_angle(self.heading - p.heading);
@@ -151,16 +151,17 @@ impl Approach {
         params: &DockingParams,
         p: &Perception,
         a: &mut Actuation,
-        target: [f64; 2],
+        target: DVec2,
     ) -> Stage {
+        let me = DVec2::from(p.odometry);
         let standoff = self.standoff_point(params, target);
-        if distance(p.odometry, standoff) < 0.01 {
+        if me.distance(standoff) < 0.01 {
             a.left = 0.0;
             a.right = 0.0;
             return Stage::Align;
         }
-        let waypoint = self.waypoint(params, p.odometry, target);
-        let near_goal = distance(p.odometry, standoff) < 0.05;
+        let waypoint = self.waypoint(params, me, target);
+        let near_goal = me.distance(standoff) < 0.05;
         let speed = if near_goal { ARRIVE } else { params.max_speed };
         self.avoiding_or(params, p, a, |a| go_to(a, params, p, waypoint, speed));
         Stage::ToStandoff
@@ -169,30 +170,25 @@ impl Approach {
     /// The next point to drive to: the standoff point when the way is clear of the
     /// chain, else the corner beside and behind the chain on this robot's side, else
     /// a point straight out to that side.
-    pub(super) fn waypoint(
-        &self,
-        params: &DockingParams,
-        me: [f64; 2],
-        target: [f64; 2],
-    ) -> [f64; 2] {
+    pub(super) fn waypoint(&self, params: &DockingParams, me: DVec2, target: DVec2) -> DVec2 {
         let standoff = self.standoff_point(params, target);
         let (u, n) = self.axis();
         let length = (self.chain_size.max(1) - 1) as f64 * params.diameter;
-        let chain = (target, add(target, scale(u, length)));
+        let chain = (target, target + u * length);
         let reach = params.diameter + CHAIN_CLEARANCE * 0.5;
-        let blocked = |to: [f64; 2]| segment_distance((me, to), chain) < reach;
+        let blocked = |to: DVec2| segment_distance((me, to), chain) < reach;
         if !blocked(standoff) {
             return standoff;
         }
-        let offset = sub(me, target);
-        let side = if dot(offset, n) >= 0.0 { 1.0 } else { -1.0 };
+        let offset = me - target;
+        let side = if offset.dot(n) >= 0.0 { 1.0 } else { -1.0 };
         let out = params.diameter + CHAIN_CLEARANCE;
-        let corner = add(standoff, scale(n, side * out));
+        let corner = standoff + n * (side * out);
         if !blocked(corner) {
             return corner;
         }
-        let along = dot(offset, u);
-        add(target, add(scale(u, along), scale(n, side * (out + 0.02))))
+        let along = offset.dot(u);
+        target + (u * along + n * (side * (out + 0.02)))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -201,14 +197,14 @@ impl Approach {
         params: &DockingParams,
         p: &Perception,
         a: &mut Actuation,
-        target: [f64; 2],
+        target: DVec2,
         since: f64,
         mut best: f64,
         mut best_at: f64,
     ) -> Stage {
         let (u, n) = self.axis();
-        let rel = sub(p.odometry, self.dock_point(params, target));
-        let (behind, lateral) = (-dot(rel, u), dot(rel, n));
+        let rel = DVec2::from(p.odometry) - self.dock_point(params, target);
+        let (behind, lateral) = (-rel.dot(u), rel.dot(n));
         let range = self.last_range.unwrap_or(f64::INFINITY);
         if range < best - 0.003 {
             best = range;
@@ -296,16 +292,16 @@ pub(super) fn go_to(
     a: &mut Actuation,
     params: &DockingParams,
     p: &Perception,
-    point: [f64; 2],
+    point: DVec2,
     speed: f64,
 ) {
-    let d = sub(point, p.odometry);
-    let error = wrap_angle(d[1].atan2(d[0]) - p.heading);
+    let d = point - DVec2::from(p.odometry);
+    let error = wrap_angle(d.y.atan2(d.x) - p.heading);
     let turn = (4.0 * error).clamp(-2.0, 2.0);
     let forward = if error.abs() > 0.6 {
         0.0
     } else {
-        speed.min(norm(d)) * error.cos()
+        speed.min(d.length()) * error.cos()
     };
     set_wheels(a, params, forward, turn);
 }

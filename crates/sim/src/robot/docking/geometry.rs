@@ -1,47 +1,21 @@
-//! Plane geometry on `[x, y]` pairs, metres.
+//! Segment distances on the plane, metres: what glam's `DVec2` does not offer.
 
-pub(super) fn add(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] + b[0], a[1] + b[1]]
-}
+use glam::DVec2;
 
-pub(super) fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
-}
-
-pub(super) fn scale(a: [f64; 2], k: f64) -> [f64; 2] {
-    [a[0] * k, a[1] * k]
-}
-
-pub(super) fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
-}
-
-pub(super) fn norm(a: [f64; 2]) -> f64 {
-    dot(a, a).sqrt()
-}
-
-pub(super) fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
-    norm(sub(a, b))
-}
-
-pub(super) fn point_segment_distance(p: [f64; 2], (a, b): ([f64; 2], [f64; 2])) -> f64 {
-    let ab = sub(b, a);
-    let len2 = dot(ab, ab);
+fn point_segment_distance(p: DVec2, (a, b): (DVec2, DVec2)) -> f64 {
+    let ab = b - a;
+    let len2 = ab.dot(ab);
     let t = if len2 > 0.0 {
-        (dot(sub(p, a), ab) / len2).clamp(0.0, 1.0)
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
     } else {
         0.0
     };
-    distance(p, add(a, scale(ab, t)))
-}
-
-pub(super) fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
+    p.distance(a + ab * t)
 }
 
 /// The least distance between two segments (0 when they cross).
-pub(super) fn segment_distance(s: ([f64; 2], [f64; 2]), t: ([f64; 2], [f64; 2])) -> f64 {
-    let side = |a: [f64; 2], b: [f64; 2], p: [f64; 2]| cross(sub(b, a), sub(p, a));
+pub(super) fn segment_distance(s: (DVec2, DVec2), t: (DVec2, DVec2)) -> f64 {
+    let side = |a: DVec2, b: DVec2, p: DVec2| (b - a).perp_dot(p - a);
     let crosses = side(s.0, s.1, t.0) * side(s.0, s.1, t.1) < 0.0
         && side(t.0, t.1, s.0) * side(t.0, t.1, s.1) < 0.0;
     if crosses {
@@ -63,8 +37,10 @@ mod tests {
 
     #[test]
     fn a_segment_past_the_chain_is_blocked_and_one_beside_it_is_not() {
-        let chain = ([0.0, 0.0], [0.3, 0.0]);
-        assert_eq!(segment_distance(([0.1, -0.2], [0.1, 0.2]), chain), 0.0);
-        assert!((segment_distance(([-0.2, 0.15], [0.5, 0.15]), chain) - 0.15).abs() < 1e-12);
+        let chain = (DVec2::ZERO, DVec2::new(0.3, 0.0));
+        let across = (DVec2::new(0.1, -0.2), DVec2::new(0.1, 0.2));
+        let beside = (DVec2::new(-0.2, 0.15), DVec2::new(0.5, 0.15));
+        assert_eq!(segment_distance(across, chain), 0.0);
+        assert!((segment_distance(beside, chain) - 0.15).abs() < 1e-12);
     }
 }

@@ -83,7 +83,7 @@ impl Docking {
             ap.samples.add(h.at, h.range);
         }
         if let Some(r) = p.inbox.iter().find(|r| r.from == waiter) {
-            ap.samples.add(p.odometry, self.range(r));
+            ap.samples.add(p.odometry.into(), self.range(r));
         }
         self.queue(Some(waiter), Message::DockReply { chain });
         (
@@ -102,7 +102,7 @@ impl Docking {
         self.turn_away_other_guides(p, waiter);
         for r in p.inbox.iter().filter(|r| r.from == waiter) {
             ap.heard = p.time;
-            ap.samples.add(p.odometry, self.range(r));
+            ap.samples.add(p.odometry.into(), self.range(r));
             ap.last_range = Some(self.range(r));
             match r.message {
                 Message::Guide { heading, .. } => ap.heading = heading,

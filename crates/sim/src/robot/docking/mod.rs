@@ -29,11 +29,13 @@ mod module_sizes;
 mod trilateration;
 mod waiting;
 
+/// The plane vector of the docking geometry: odometry positions and offsets, metres.
+pub use glam::DVec2;
 pub use module_sizes::ModuleSizes;
 pub use trilateration::Trilateration;
 
 use approach::Approach;
-use geometry::*;
+use geometry::segment_distance;
 
 use std::collections::BTreeMap;
 
@@ -197,7 +199,7 @@ pub struct Docking {
 struct HeardRequest {
     chain: RobotId,
     size: usize,
-    at: [f64; 2],
+    at: DVec2,
     range: f64,
 }
 
@@ -336,7 +338,7 @@ impl Docking {
 
     /// Where an approaching docker believes the waiting robot is, in its own
     /// odometry frame, once the estimate is trusted.
-    pub fn target_estimate(&self) -> Option<[f64; 2]> {
+    pub fn target_estimate(&self) -> Option<DVec2> {
         match &self.role {
             Role::Approaching(a) => a.target,
             _ => None,
@@ -457,7 +459,7 @@ impl Docking {
                 let heard = HeardRequest {
                     chain,
                     size,
-                    at: p.odometry,
+                    at: p.odometry.into(),
                     range: self.range(r),
                 };
                 self.requests.insert(r.from, heard);
