@@ -5,6 +5,7 @@
 pub mod plot;
 pub mod replay;
 pub mod snapshot;
+mod text;
 pub mod timeline;
 
 use crate::World;

@@ -6,9 +6,10 @@ use std::fmt::Write;
 use tiny_skia::Pixmap;
 
 use super::snapshot::{
-    Pen, RenderError, draw_text, fill_box, fill_path, fmt_tick, line_path, nice_step, polygon_path,
-    stroke, text_width, ticks,
+    Pen, RenderError, fill_box, fill_path, fmt_tick, line_path, nice_step, polygon_path, stroke,
+    ticks,
 };
+use super::text::{draw_text, text_width};
 
 /// One line of a chart.
 #[derive(Clone, Debug)]
