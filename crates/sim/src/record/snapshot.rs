@@ -142,6 +142,9 @@ pub enum RenderError {
     /// The PNG encoder failed.
     #[error("PNG encoding failed: {0}")]
     Encode(String),
+    /// plotters could not draw a chart.
+    #[error("drawing the chart failed: {0}")]
+    Draw(String),
 }
 
 /// Legend names of the behaviour states, indexed by state.
@@ -435,20 +438,14 @@ impl Layout {
 // Drawing primitives. All of them quietly skip non-finite or empty geometry so that a
 // single bad robot never costs the whole snapshot.
 
-pub(super) fn paint(c: [u8; 3], alpha: u8) -> Paint<'static> {
+fn paint(c: [u8; 3], alpha: u8) -> Paint<'static> {
     let mut p = Paint::default();
     p.set_color_rgba8(c[0], c[1], c[2], alpha);
     p.anti_alias = true;
     p
 }
 
-pub(super) fn fill_path(
-    pm: &mut Pixmap,
-    path: Option<Path>,
-    c: [u8; 3],
-    alpha: u8,
-    mask: Option<&Mask>,
-) {
+fn fill_path(pm: &mut Pixmap, path: Option<Path>, c: [u8; 3], alpha: u8, mask: Option<&Mask>) {
     if let Some(path) = path {
         pm.fill_path(
             &path,
@@ -462,13 +459,7 @@ pub(super) fn fill_path(
 
 /// Pixel-aligned rectangle without anti-aliasing, so that neighbouring heat-map cells
 /// and wall bars share edges without faint seams.
-pub(super) fn fill_box(
-    pm: &mut Pixmap,
-    ltrb: [f32; 4],
-    c: [u8; 3],
-    alpha: u8,
-    mask: Option<&Mask>,
-) {
+fn fill_box(pm: &mut Pixmap, ltrb: [f32; 4], c: [u8; 3], alpha: u8, mask: Option<&Mask>) {
     let [l, t, r, b] = ltrb.map(f32::round);
     if let Some(rect) = Rect::from_ltrb(l, t, r, b) {
         let mut p = paint(c, alpha);
@@ -477,15 +468,15 @@ pub(super) fn fill_box(
     }
 }
 
-pub(super) struct Pen {
-    pub(super) colour: [u8; 3],
-    pub(super) alpha: u8,
-    pub(super) width: f32,
-    pub(super) dash: Option<(f32, f32)>,
+struct Pen {
+    colour: [u8; 3],
+    alpha: u8,
+    width: f32,
+    dash: Option<(f32, f32)>,
 }
 
 impl Pen {
-    pub(super) fn new(colour: [u8; 3], width: f32) -> Self {
+    fn new(colour: [u8; 3], width: f32) -> Self {
         Self {
             colour,
             alpha: 255,
@@ -495,7 +486,7 @@ impl Pen {
     }
 }
 
-pub(super) fn stroke(pm: &mut Pixmap, path: Option<Path>, pen: &Pen, mask: Option<&Mask>) {
+fn stroke(pm: &mut Pixmap, path: Option<Path>, pen: &Pen, mask: Option<&Mask>) {
     let Some(path) = path else { return };
     if !(pen.width.is_finite() && pen.width > 0.0) {
         return;
@@ -519,7 +510,7 @@ pub(super) fn stroke(pm: &mut Pixmap, path: Option<Path>, pen: &Pen, mask: Optio
     );
 }
 
-pub(super) fn line_path(a: (f32, f32), b: (f32, f32)) -> Option<Path> {
+fn line_path(a: (f32, f32), b: (f32, f32)) -> Option<Path> {
     if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
         return None;
     }
@@ -537,7 +528,7 @@ fn circle_path(cx: f32, cy: f32, r: f32) -> Option<Path> {
     }
 }
 
-pub(super) fn polygon_path(pts: &[(f32, f32)]) -> Option<Path> {
+fn polygon_path(pts: &[(f32, f32)]) -> Option<Path> {
     if pts.iter().any(|p| !(p.0.is_finite() && p.1.is_finite())) {
         return None;
     }
@@ -590,7 +581,7 @@ fn head_marker(pm: &mut Pixmap, cx: f32, top: f32, size: f32) {
 // Axes.
 
 /// Smallest 1-2-5 step not below `min_step`, so tick labels never collide.
-pub(super) fn nice_step(min_step: f32) -> f32 {
+fn nice_step(min_step: f32) -> f32 {
     if !(min_step.is_finite() && min_step > 0.0) {
         return 1.0;
     }
@@ -603,7 +594,7 @@ pub(super) fn nice_step(min_step: f32) -> f32 {
     10.0 * mag
 }
 
-pub(super) fn fmt_tick(v: f32, step: f32) -> String {
+fn fmt_tick(v: f32, step: f32) -> String {
     let decimals = if step >= 0.999 {
         0
     } else {
@@ -618,7 +609,7 @@ pub(super) fn fmt_tick(v: f32, step: f32) -> String {
 }
 
 /// Tick values from `lo` to `hi` inclusive; bounded so a tiny step never loops forever.
-pub(super) fn ticks(lo: f32, hi: f32, step: f32) -> Vec<f32> {
+fn ticks(lo: f32, hi: f32, step: f32) -> Vec<f32> {
     let mut out = Vec::new();
     if !(lo.is_finite() && hi.is_finite() && step.is_finite() && step > 0.0) {
         return out;

@@ -10,9 +10,12 @@ use std::sync::LazyLock;
 use ab_glyph::{Font, FontRef, GlyphId, PxScale, ScaleFont, point};
 use tiny_skia::{Pixmap, PremultipliedColorU8};
 
+/// DejaVu Sans, for plotters as well.
+pub(super) const FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
 static FONT: LazyLock<Face> = LazyLock::new(|| {
-    let font = FontRef::try_from_slice(include_bytes!("../../assets/DejaVuSans.ttf"))
-        .expect("the embedded DejaVu Sans is a valid font");
+    let font =
+        FontRef::try_from_slice(FONT_BYTES).expect("the embedded DejaVu Sans is a valid font");
     let cap = font
         .outline(font.glyph_id('H'))
         .map_or(0.73 * font.height_unscaled(), |o| o.bounds.height().abs());
