@@ -4,13 +4,12 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
 use snakeswarm_sim::record::replay::Recorder;
 use snakeswarm_sim::record::timeline::Timeline;
-use snakeswarm_sim::robot::{GenomeRule, Rule};
-use snakeswarm_sim::scenario::ControllerKind;
+use snakeswarm_sim::robot::{self, Rule};
 use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Outcome, Scenario, World};
 
@@ -60,22 +59,10 @@ pub struct RunArgs {
 /// Puts the controller a `--controller` value names into `scenario`: a built-in
 /// name, or a genome file whose evolved rule the hormone controller runs (returned).
 pub fn set_controller(scenario: &mut Scenario, value: Option<&str>) -> Result<Option<Rule>> {
-    let Some(value) = value else {
-        return Ok(None);
-    };
-    if let Ok(kind) = value.parse::<ControllerKind>() {
-        scenario.controller = kind;
-        return Ok(None);
+    match value {
+        Some(value) => Ok(robot::set_controller(scenario, value).context("--controller")?),
+        None => Ok(None),
     }
-    let path = std::path::Path::new(value);
-    if value.ends_with(".xml") || path.is_file() {
-        let rule = GenomeRule::from_file(path)?;
-        scenario.controller = ControllerKind::Hormone;
-        return Ok(Some(Rule::Custom(Arc::new(rule))));
-    }
-    bail!(
-        "--controller: unknown controller `{value}` (known: hormone, swarm, assemble, or a genome .xml file)"
-    )
 }
 
 /// The summary of one run: the deterministic outcome plus how long it took.

@@ -9,7 +9,6 @@ mod rule;
 mod scenario;
 
 use std::panic;
-use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
@@ -19,7 +18,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use snakeswarm_sim::record::timeline::{COLUMNS, Timeline};
-use snakeswarm_sim::robot::{GenomeRule, Rule};
+use snakeswarm_sim::robot::{self, ControllerError, Rule};
 use snakeswarm_sim::scenario::{ControllerKind, EngineKind};
 use snakeswarm_sim::{Outcome, Scenario, World};
 
@@ -168,23 +167,15 @@ fn set_controller(
     scenario: &mut Scenario,
     value: &Bound<'_, PyAny>,
 ) -> PyResult<(Option<Rule>, Option<Arc<PythonRule>>)> {
-    if let Ok(text) = value.extract::<String>()
-        && let Ok(kind) = text.parse::<ControllerKind>()
-    {
-        scenario.controller = kind;
-        return Ok((None, None));
-    }
     if let Ok(path) = value.extract::<std::path::PathBuf>() {
-        if path.extension().is_some_and(|e| e == "xml") || path.is_file() {
-            let genome = GenomeRule::from_file(Path::new(&path))
-                .map_err(|e| PyValueError::new_err(e.to_string()))?;
-            scenario.controller = ControllerKind::Hormone;
-            return Ok((Some(Rule::Custom(Arc::new(genome))), None));
-        }
-        return Err(PyValueError::new_err(format!(
-            "controller: unknown controller `{}` (known: hormone, swarm, assemble, a genome .xml file, or a callable)",
-            path.display()
-        )));
+        let text = path.to_string_lossy();
+        return match robot::set_controller(scenario, &text) {
+            Ok(rule) => Ok((rule, None)),
+            Err(ControllerError::Unknown(_)) => Err(PyValueError::new_err(format!(
+                "controller: unknown controller `{text}` (known: hormone, swarm, assemble, a genome .xml file, or a callable)"
+            ))),
+            Err(e) => Err(PyValueError::new_err(e.to_string())),
+        };
     }
     if value.is_callable() {
         let python = Arc::new(PythonRule::new(value.clone().unbind()));

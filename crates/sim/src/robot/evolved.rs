@@ -6,11 +6,13 @@
 //! single tree (`increment`) that all states share.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use snakeswarm_gp::{Erc, Genome, Limits, PrimitiveSet, Program, Tree, XmlError};
 
 use super::State;
-use super::increment::{HormonePerception, Increment};
+use super::increment::{HormonePerception, Increment, Rule};
+use crate::scenario::{ControllerKind, Scenario};
 
 /// The terminals an evolved rule reads, in the order they are bound.
 pub const PERCEPTIONS: [&str; 4] = ["lowestPH", "requests", "largestModuleSize", "moduleImpact"];
@@ -163,9 +165,63 @@ impl Increment for GenomeRule {
     }
 }
 
+/// Why a controller argument names no controller.
+#[derive(Debug, thiserror::Error)]
+pub enum ControllerError {
+    /// Neither a built-in controller's name nor a genome file.
+    #[error("unknown controller `{0}` (known: hormone, swarm, assemble, or a genome .xml file)")]
+    Unknown(String),
+    /// A genome file that cannot be used as a rule.
+    #[error(transparent)]
+    Genome(#[from] EvolvedError),
+}
+
+/// Puts the controller that `value` names into `scenario`, as `--controller` and the
+/// Python package's `controller=` take it: a built-in controller's name, or a genome
+/// file (a name ending in `.xml`, or any file that exists). A genome switches the
+/// scenario to the hormone controller and comes back as the rule to build the world
+/// with.
+pub fn set_controller(
+    scenario: &mut Scenario,
+    value: &str,
+) -> Result<Option<Rule>, ControllerError> {
+    if let Ok(kind) = value.parse::<ControllerKind>() {
+        scenario.controller = kind;
+        return Ok(None);
+    }
+    let path = Path::new(value);
+    if value.ends_with(".xml") || path.is_file() {
+        let rule = GenomeRule::from_file(path)?;
+        scenario.controller = ControllerKind::Hormone;
+        return Ok(Some(Rule::Custom(Arc::new(rule))));
+    }
+    Err(ControllerError::Unknown(value.to_string()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_controller_argument_is_a_name_or_a_genome_file() {
+        let mut scenario = Scenario::load("corridor").unwrap();
+        assert!(set_controller(&mut scenario, "swarm").unwrap().is_none());
+        assert_eq!(scenario.controller, ControllerKind::Swarm);
+        let genome = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../genomes/hand_written.xml"
+        );
+        assert!(set_controller(&mut scenario, genome).unwrap().is_some());
+        assert_eq!(scenario.controller, ControllerKind::Hormone);
+        assert!(matches!(
+            set_controller(&mut scenario, "swarmm"),
+            Err(ControllerError::Unknown(v)) if v == "swarmm"
+        ));
+        assert!(matches!(
+            set_controller(&mut scenario, "missing.xml"),
+            Err(ControllerError::Genome(EvolvedError::Io { .. }))
+        ));
+    }
 
     fn genome_xml(trees: &[(&str, &str)]) -> String {
         let mut s = format!(

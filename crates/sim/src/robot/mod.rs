@@ -12,7 +12,7 @@ pub mod swarm;
 
 pub use assemble::AssembleBrain;
 pub use docking::{DVec2, Docking, DockingEvent, DockingParams, ModuleSizes, Phase, Trilateration};
-pub use evolved::GenomeRule;
+pub use evolved::{ControllerError, GenomeRule, set_controller};
 pub use hormone::{HormoneBrain, HormoneReading, Impatience};
 pub use increment::{Algorithm1, HormonePerception, Increment, Rule};
 pub use snakebot::{Gait, pitch_target};
