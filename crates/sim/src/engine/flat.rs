@@ -14,6 +14,7 @@
 //! The speeds and climbing times are a [`FlatCalibration`], measured in 3D.
 
 use serde::{Deserialize, Serialize};
+use smallvec::SmallVec;
 
 use super::{Connector, Engine, Pose};
 use crate::arena::{Arena, BoxKind, WallBox};
@@ -184,6 +185,29 @@ pub struct Flat {
     holds: Vec<Hold>,
     /// The discs binned as they stand after the last step, for the rays.
     grid: Grid,
+    /// This step's bodies, in a buffer kept from step to step.
+    bodies: Bodies,
+}
+
+/// Every body of a step, each a free disc or a chain's modules head first.
+#[derive(Clone, Debug, Default)]
+struct Bodies {
+    modules: Vec<usize>,
+    /// Where each body's modules end in `modules`.
+    ends: Vec<usize>,
+    /// The body each disc belongs to.
+    body_of: Vec<usize>,
+}
+
+impl Bodies {
+    fn get(&self, b: usize) -> &[usize] {
+        let start = if b == 0 { 0 } else { self.ends[b - 1] };
+        &self.modules[start..self.ends[b]]
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &[usize]> {
+        (0..self.ends.len()).map(|b| self.get(b))
+    }
 }
 
 impl Flat {
@@ -224,6 +248,7 @@ impl Flat {
             capture_cos: scenario.docking.capture_angle_deg.to_radians().cos(),
             calibration,
             holds: Vec::new(),
+            bodies: Bodies::default(),
             grid: Grid::default(),
         };
         // Room for discs pushed a little off the floor's edge.
@@ -251,12 +276,20 @@ impl Flat {
         chain
     }
 
-    /// Every body: a free disc or a chain, each as its modules head first.
-    fn bodies(&self) -> Vec<Vec<usize>> {
-        (0..self.discs.len())
-            .filter(|&i| self.discs[i].front.is_none())
-            .map(|head| self.chain_from(head))
-            .collect()
+    /// Fills `bodies` with every body: a free disc or a chain.
+    fn find_bodies(&self, bodies: &mut Bodies) {
+        bodies.modules.clear();
+        bodies.ends.clear();
+        bodies.body_of.resize(self.discs.len(), 0);
+        for head in (0..self.discs.len()).filter(|&i| self.discs[i].front.is_none()) {
+            let mut m = Some(head);
+            while let Some(i) = m {
+                bodies.modules.push(i);
+                bodies.body_of[i] = bodies.ends.len();
+                m = self.discs[i].rear;
+            }
+            bodies.ends.push(bodies.modules.len());
+        }
     }
 
     /// Lays a chain's modules straight behind its first, one diameter apart.
@@ -363,13 +396,8 @@ impl Flat {
     /// then disc against wall, until no overlap deeper than a tenth of a
     /// millimetre is left. Walls come last in each sweep, so no disc ends inside
     /// one.
-    fn resolve_contacts(&mut self, bodies: &[Vec<usize>]) {
-        let mut body_of = vec![0; self.discs.len()];
-        for (b, chain) in bodies.iter().enumerate() {
-            for &m in chain {
-                body_of[m] = b;
-            }
-        }
+    fn resolve_contacts(&mut self, bodies: &Bodies) {
+        let body_of = &bodies.body_of;
         let r = self.radius;
         let mut grid = std::mem::take(&mut self.grid);
         for _ in 0..MAX_CONTACT_SWEEPS {
@@ -394,12 +422,13 @@ impl Flat {
                     };
                     let depth = 2.0 * r - d;
                     deepest = deepest.max(depth);
-                    let (mi, mj) = (bodies[bi].len() as f64, bodies[bj].len() as f64);
-                    self.shift(&bodies[bi], [-nx * depth, -ny * depth], mj / (mi + mj));
-                    self.shift(&bodies[bj], [nx * depth, ny * depth], mi / (mi + mj));
+                    let (a, b) = (bodies.get(bi), bodies.get(bj));
+                    let (mi, mj) = (a.len() as f64, b.len() as f64);
+                    self.shift(a, [-nx * depth, -ny * depth], mj / (mi + mj));
+                    self.shift(b, [nx * depth, ny * depth], mi / (mi + mj));
                 }
             }
-            for chain in bodies {
+            for chain in bodies.iter() {
                 for &m in chain {
                     for w in 0..self.walls.len() {
                         if !self.blocks(m, w) {
@@ -431,10 +460,10 @@ impl Flat {
     /// Holds each crawling chain whose head meets a low wall, and lets it over once
     /// it has been held as long as the calibration says; clears the mark of
     /// modules that are past their wall.
-    fn climb(&mut self, bodies: &[Vec<usize>]) {
+    fn climb(&mut self, bodies: &Bodies) {
         let r = self.radius;
         let mut holds = Vec::new();
-        for chain in bodies {
+        for chain in bodies.iter() {
             if !self.crawling(chain) {
                 continue;
             }
@@ -482,23 +511,19 @@ impl Flat {
         }
     }
 
-    /// The nearest hit along a ray of robot `me` from `(x, y)` in direction
-    /// `(c, s)` within `range`: among the `discs` given, and the walls taller
-    /// than the ray that `me` is not being carried over.
+    /// The nearest hit along a ray from `(x, y)` in direction `(c, s)` within
+    /// `range`, among the `walls` and `discs` given.
     fn cast(
         &self,
         (x, y): (f64, f64),
         (c, s): (f64, f64),
         range: f64,
-        me: usize,
+        walls: &[&WallBox],
         discs: &[usize],
     ) -> Option<f64> {
         let mut best = range;
         let mut hit = false;
-        for (w, wall) in self.walls.iter().enumerate() {
-            if wall.height <= self.radius || !self.blocks(me, w) {
-                continue;
-            }
+        for wall in walls {
             if let Some(t) = ray_box(x, y, c, s, wall)
                 && t <= best
             {
@@ -658,12 +683,14 @@ impl Engine for Flat {
         for d in &mut self.discs {
             d.before = (d.x, d.y, d.heading);
         }
-        let bodies = self.bodies();
-        for body in &bodies {
+        let mut bodies = std::mem::take(&mut self.bodies);
+        self.find_bodies(&mut bodies);
+        for body in bodies.iter() {
             self.drive(body);
         }
         self.climb(&bodies);
         self.resolve_contacts(&bodies);
+        self.bodies = bodies;
         let half = self.track / 2.0;
         for d in &mut self.discs {
             let (x, y, heading) = d.before;
@@ -694,22 +721,36 @@ impl Engine for Flat {
     }
 
     // Rays are level at the shell's centre height: walls lower than that pass
-    // under them. The discs any ray can touch lie within the range plus two radii
-    // of the centre, so they are gathered once for all four.
+    // under them, and so does the low wall a module is being carried over. Whatever
+    // a ray can touch lies within the range plus two radii of the centre, so the
+    // walls and discs are gathered once for all four rays. The squared reach is
+    // widened a hair so that rounding can only let in more, never leave out one
+    // a ray would hit.
     fn ir(&self, i: usize, out: &mut [Option<f64>]) {
         let d = &self.discs[i];
         let reach = self.ir_range + 2.0 * self.radius;
+        let reach2 = (reach * (1.0 + 1e-9)).powi(2);
+        let walls: SmallVec<[&WallBox; 8]> = (self.walls.iter().enumerate())
+            .filter(|&(w, wall)| wall.height > self.radius && self.blocks(i, w))
+            .filter(|(_, wall)| {
+                let dx = (wall.x_min - d.x).max(d.x - wall.x_max).max(0.0);
+                let dy = (wall.y_min - d.y).max(d.y - wall.y_max).max(0.0);
+                dx * dx + dy * dy <= reach2
+            })
+            .map(|(_, wall)| wall)
+            .collect();
         let bins = (reach / self.grid.cell).ceil() as usize;
-        let discs: Vec<usize> = self
-            .grid
-            .near(d.x, d.y, bins)
+        let discs: SmallVec<[usize; 16]> = (self.grid.near(d.x, d.y, bins))
             .filter(|&j| j != i)
-            .filter(|&j| (self.discs[j].x - d.x).hypot(self.discs[j].y - d.y) <= reach)
+            .filter(|&j| {
+                let (dx, dy) = (self.discs[j].x - d.x, self.discs[j].y - d.y);
+                dx * dx + dy * dy <= reach2
+            })
             .collect();
         for (angle, slot) in self.ir_angles.iter().zip(out.iter_mut()) {
             let (s, c) = (d.heading + angle).sin_cos();
             let origin = (d.x + self.radius * c, d.y + self.radius * s);
-            *slot = self.cast(origin, (c, s), self.ir_range, i, &discs);
+            *slot = self.cast(origin, (c, s), self.ir_range, &walls, &discs);
         }
     }
 

@@ -13,6 +13,9 @@ pub struct Trilateration {
     samples: VecDeque<(DVec2, f64)>,
     capacity: usize,
     min_spread: f64,
+    /// The last estimate, kept until a sample comes: the docker asks every step,
+    /// and samples come only with the waiting robot's messages.
+    cached: Option<Option<DVec2>>,
 }
 
 impl Trilateration {
@@ -25,6 +28,7 @@ impl Trilateration {
             samples: VecDeque::with_capacity(capacity),
             capacity: capacity.max(3),
             min_spread,
+            cached: None,
         }
     }
 
@@ -34,6 +38,7 @@ impl Trilateration {
             self.samples.pop_front();
         }
         self.samples.push_back((at, range));
+        self.cached = None;
     }
 
     /// Samples held.
@@ -57,7 +62,16 @@ impl Trilateration {
 
     /// The target's position, or `None` while the samples are too few or too nearly
     /// collinear, or do not agree with any single point.
-    pub fn estimate(&self) -> Option<DVec2> {
+    pub fn estimate(&mut self) -> Option<DVec2> {
+        if let Some(estimate) = self.cached {
+            return estimate;
+        }
+        let estimate = self.solve();
+        self.cached = Some(estimate);
+        estimate
+    }
+
+    fn solve(&self) -> Option<DVec2> {
         if self.samples.len() < 3 || self.spread() < self.min_spread {
             return None;
         }
