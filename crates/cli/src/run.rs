@@ -60,7 +60,7 @@ pub struct RunArgs {
 /// name, or a genome file whose evolved rule the hormone controller runs (returned).
 pub fn set_controller(scenario: &mut Scenario, value: Option<&str>) -> Result<Option<Rule>> {
     match value {
-        Some(value) => Ok(robot::set_controller(scenario, value).context("--controller")?),
+        Some(value) => robot::set_controller(scenario, value).context("--controller"),
         None => Ok(None),
     }
 }

@@ -10,7 +10,7 @@ use plotters::style::FontStyle;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use tiny_skia::{IntSize, Pixmap};
 
-use super::snapshot::RenderError;
+use super::snapshot::{MAX_PIXELS, RenderError};
 use super::text::FONT_BYTES;
 
 /// One line of a chart.
@@ -205,7 +205,7 @@ fn draw<DB: DrawingBackend>(chart: &Chart, root: &DrawingArea<DB, Shift>) -> Res
 }
 
 fn check_size(w: u32, h: u32) -> Result<(), RenderError> {
-    if w < 400 || h < 250 || u64::from(w) * u64::from(h) > 64 * 1024 * 1024 {
+    if w < 400 || h < 250 || u64::from(w) * u64::from(h) > MAX_PIXELS {
         return Err(RenderError::Size(w, h));
     }
     Ok(())

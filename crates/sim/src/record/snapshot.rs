@@ -256,7 +256,8 @@ fn wall_name(kind: WallKind) -> &'static str {
 /// Widest or tallest image we agree to allocate; beyond this a caller has almost
 /// certainly passed a degenerate view rather than asked for a poster.
 const MAX_SIDE: u32 = 16_384;
-const MAX_PIXELS: u64 = 64 * 1024 * 1024;
+/// The most pixels an image may have, so a bad size is an error, not an allocation failure.
+pub(super) const MAX_PIXELS: u64 = 64 * 1024 * 1024;
 
 struct Layout {
     w: u32,
