@@ -2,7 +2,7 @@
 
 use snakeswarm_sim::arena::Arena;
 use snakeswarm_sim::engine::{Engine, Rapier3d};
-use snakeswarm_sim::scenario::{Scenario, WallKind, WallSpec};
+use snakeswarm_sim::scenario::{Scenario, WallKind, WallSpec, WheelModel};
 
 mod common;
 
@@ -14,57 +14,69 @@ fn settle(p: &mut Rapier3d, seconds: f64, s: &Scenario) {
     common::run(p, s, seconds)
 }
 
+/// The open floor once for each way of modelling the wheels, which must drive alike.
+fn both_wheel_models() -> [(Scenario, Arena); 2] {
+    [WheelModel::Bodies, WheelModel::Contact].map(|wheels| {
+        let (mut s, arena) = open_floor(vec![]);
+        s.physics.wheels = wheels;
+        (s, arena)
+    })
+}
+
 #[test]
 fn equal_wheel_speeds_drive_straight() {
-    let (s, arena) = open_floor(vec![]);
-    for heading in [0.0_f64, 0.7, -2.0] {
-        let mut p = Rapier3d::new(&s, &arena, &[(4.0, 4.0, heading)]);
-        settle(&mut p, 0.5, &s);
-        let start = p.pose(0);
-        p.set_wheel_speeds(0, s.robot.max_speed, s.robot.max_speed);
-        settle(&mut p, 20.0, &s);
-        let end = p.pose(0);
-        let (dx, dy) = (
-            end.position[0] - start.position[0],
-            end.position[1] - start.position[1],
-        );
-        let dist = dx.hypot(dy);
-        let drift_deg = (dy.atan2(dx) - heading).to_degrees().abs();
-        let turn_deg = (end.heading - start.heading).to_degrees().abs();
-        assert!(dist > 0.8 * s.robot.max_speed * 20.0, "moved only {dist} m");
-        assert!(
-            drift_deg / dist < 1.0 && turn_deg / dist < 1.0,
-            "drifts {drift_deg} deg over {dist} m"
-        );
-        assert!(end.tilt < 0.3, "stays upright");
+    for (s, arena) in both_wheel_models() {
+        for heading in [0.0_f64, 0.7, -2.0] {
+            let mut p = Rapier3d::new(&s, &arena, &[(4.0, 4.0, heading)]);
+            settle(&mut p, 0.5, &s);
+            let start = p.pose(0);
+            p.set_wheel_speeds(0, s.robot.max_speed, s.robot.max_speed);
+            settle(&mut p, 20.0, &s);
+            let end = p.pose(0);
+            let (dx, dy) = (
+                end.position[0] - start.position[0],
+                end.position[1] - start.position[1],
+            );
+            let dist = dx.hypot(dy);
+            let drift_deg = (dy.atan2(dx) - heading).to_degrees().abs();
+            let turn_deg = (end.heading - start.heading).to_degrees().abs();
+            assert!(dist > 0.8 * s.robot.max_speed * 20.0, "moved only {dist} m");
+            assert!(
+                drift_deg / dist < 1.0 && turn_deg / dist < 1.0,
+                "drifts {drift_deg} deg over {dist} m"
+            );
+            assert!(end.tilt < 0.3, "stays upright");
+        }
     }
 }
 
 #[test]
 fn opposite_wheel_speeds_turn_on_the_spot() {
-    let (s, arena) = open_floor(vec![]);
-    let dt = s.physics.control_step;
-    let mut p = Rapier3d::new(&s, &arena, &[(4.0, 4.0, 0.0)]);
-    settle(&mut p, 0.5, &s);
-    let start = p.pose(0);
-    let v = s.robot.max_speed;
-    p.set_wheel_speeds(0, -v, v);
-    let mut turned = 0.0;
-    let mut last = start.heading;
-    for _ in 0..(5.0 / dt) as usize {
-        p.step();
-        let h = p.pose(0).heading;
-        turned += snakeswarm_sim::robot::wrap_angle(h - last);
-        last = h;
+    for (s, arena) in both_wheel_models() {
+        let dt = s.physics.control_step;
+        let mut p = Rapier3d::new(&s, &arena, &[(4.0, 4.0, 0.0)]);
+        settle(&mut p, 0.5, &s);
+        let start = p.pose(0);
+        let v = s.robot.max_speed;
+        p.set_wheel_speeds(0, -v, v);
+        let mut turned = 0.0;
+        let mut last = start.heading;
+        for _ in 0..(5.0 / dt) as usize {
+            p.step();
+            let h = p.pose(0).heading;
+            turned += snakeswarm_sim::robot::wrap_angle(h - last);
+            last = h;
+        }
+        let end = p.pose(0);
+        let moved =
+            (end.position[0] - start.position[0]).hypot(end.position[1] - start.position[1]);
+        let expected = 2.0 * v / s.robot.wheel_track * 5.0;
+        assert!(
+            turned > 0.5 * expected,
+            "left wheel back, right forward turns counter-clockwise"
+        );
+        assert!(moved < 0.02, "the centre stays put: moved {moved} m");
     }
-    let end = p.pose(0);
-    let moved = (end.position[0] - start.position[0]).hypot(end.position[1] - start.position[1]);
-    let expected = 2.0 * v / s.robot.wheel_track * 5.0;
-    assert!(
-        turned > 0.5 * expected,
-        "left wheel back, right forward turns counter-clockwise"
-    );
-    assert!(moved < 0.02, "the centre stays put: moved {moved} m");
 }
 
 #[test]

@@ -6,7 +6,7 @@ use rapier3d::prelude::*;
 
 use super::{Connector, Engine, Pose};
 use crate::arena::Arena;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, WheelModel};
 
 // Collision groups: wheels touch only the fixed world, so a robot's wheels never
 // rub its own shell or another robot's wheels; shells touch everything else.
@@ -20,7 +20,9 @@ fn groups(member: Group, filter: Group) -> InteractionGroups {
 
 struct RobotBodies {
     shell: RigidBodyHandle,
-    motors: [ImpulseJointHandle; 2],
+    /// The wheels' motorised hinges, left then right; `None` when the wheels are
+    /// driven through their contacts.
+    motors: Option<[ImpulseJointHandle; 2]>,
     /// The dock this robot's front connector holds: the robot whose rear it holds
     /// and the joint between them.
     front: Option<(usize, ImpulseJointHandle)>,
@@ -32,6 +34,7 @@ struct RobotBodies {
 pub struct Rapier3d {
     world: PhysicsWorld,
     robots: Vec<RobotBodies>,
+    drive: WheelDrive,
     substeps: usize,
     wheel_radius: f32,
     motor_factor: f32,
@@ -112,31 +115,55 @@ impl Rapier3d {
             let rot = Rotation::from_rotation_z(heading as f32);
             let shell =
                 world.insert_body(RigidBodyBuilder::dynamic().pose(Pose3::from_parts(centre, rot)));
+            let anchors = [1.0_f32, -1.0]
+                .map(|side| Vec3::new(0.0, side * r.wheel_track as f32 / 2.0, axle_z));
+            let shell_props = MassProperties::new(com, shell_mass, Vec3::splat(inertia));
+            let mass = match p.wheels {
+                WheelModel::Bodies => shell_props,
+                // One body: the wheels' mass, as solid balls on their axle points, too.
+                WheelModel::Contact => anchors.iter().fold(shell_props, |total, &at| {
+                    let (m, rw) = (r.wheel_mass as f32, wheel_radius);
+                    total + MassProperties::new(at, m, Vec3::splat(0.4 * m * rw * rw))
+                }),
+            };
             let shell_collider = ColliderBuilder::ball(shell_radius)
-                .mass_properties(MassProperties::new(com, shell_mass, Vec3::splat(inertia)))
+                .mass_properties(mass)
                 .friction(p.robot_friction as f32)
                 .restitution(p.restitution as f32)
                 .collision_groups(groups(SHELL, STATIC | SHELL));
             world.insert_collider(shell_collider, Some(shell));
-            let mut motors = [ImpulseJointHandle::invalid(); 2];
-            for (side, motor) in [1.0_f32, -1.0].into_iter().zip(motors.iter_mut()) {
-                let anchor = Vec3::new(0.0, side * r.wheel_track as f32 / 2.0, axle_z);
-                let wheel = world.insert_body(
-                    RigidBodyBuilder::dynamic().pose(Pose3::from_parts(centre + rot * anchor, rot)),
-                );
-                let wheel_collider = ColliderBuilder::ball(wheel_radius)
-                    .mass(r.wheel_mass as f32)
+            let wheel_collider = || {
+                ColliderBuilder::ball(wheel_radius)
                     .friction(p.robot_friction as f32)
                     .restitution(p.restitution as f32)
-                    .collision_groups(groups(WHEEL, STATIC));
-                world.insert_collider(wheel_collider, Some(wheel));
-                let joint = RevoluteJointBuilder::new(Vec3::Y)
-                    .local_anchor1(anchor)
-                    .local_anchor2(Vec3::ZERO)
-                    .contacts_enabled(false)
-                    .motor_velocity(0.0, p.wheel_motor_factor as f32);
-                *motor = world.insert_impulse_joint(shell, wheel, joint);
-            }
+                    .collision_groups(groups(WHEEL, STATIC))
+            };
+            let motors = match p.wheels {
+                WheelModel::Bodies => Some(anchors.map(|anchor| {
+                    let wheel = world.insert_body(
+                        RigidBodyBuilder::dynamic()
+                            .pose(Pose3::from_parts(centre + rot * anchor, rot)),
+                    );
+                    world.insert_collider(wheel_collider().mass(r.wheel_mass as f32), Some(wheel));
+                    let joint = RevoluteJointBuilder::new(Vec3::Y)
+                        .local_anchor1(anchor)
+                        .local_anchor2(Vec3::ZERO)
+                        .contacts_enabled(false)
+                        .motor_velocity(0.0, p.wheel_motor_factor as f32);
+                    world.insert_impulse_joint(shell, wheel, joint)
+                })),
+                WheelModel::Contact => {
+                    for (side, anchor) in anchors.into_iter().enumerate() {
+                        let wheel = wheel_collider()
+                            .density(0.0)
+                            .translation(anchor)
+                            .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
+                            .user_data(WheelDrive::tag(robots.len(), side));
+                        world.insert_collider(wheel, Some(shell));
+                    }
+                    None
+                }
+            };
             robots.push(RobotBodies {
                 shell,
                 motors,
@@ -154,9 +181,14 @@ impl Rapier3d {
             })
             .collect();
         let v = |c: [f64; 3]| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32);
+        let drive = WheelDrive {
+            speeds: vec![[0.0; 2]; robots.len()],
+            wheel_radius,
+        };
         Self {
             world,
             robots,
+            drive,
             substeps: p.substeps,
             wheel_radius,
             motor_factor: p.wheel_motor_factor as f32,
@@ -233,8 +265,14 @@ impl Engine for Rapier3d {
     }
 
     fn set_wheel_speeds(&mut self, i: usize, left: f64, right: f64) {
+        let speeds = [left as f32, right as f32];
         let robot = &self.robots[i];
-        for (handle, speed) in robot.motors.iter().zip([left, right]) {
+        if robot.motors.is_none() && (speeds != self.drive.speeds[i] || speeds != [0.0; 2]) {
+            // Nothing else wakes a contact-driven robot that has fallen asleep.
+            self.world.bodies[robot.shell].wake_up(true);
+        }
+        self.drive.speeds[i] = speeds;
+        for (handle, speed) in robot.motors.iter().flatten().zip([left, right]) {
             if let Some(joint) = self.world.impulse_joints.get_mut(*handle, true) {
                 // The wheel turns about the shell's +y (left) axis; positive spin
                 // about it rolls the robot forward.
@@ -251,7 +289,7 @@ impl Engine for Rapier3d {
     fn step(&mut self) {
         for _ in 0..self.substeps {
             self.damp_pitch();
-            self.world.step();
+            self.world.step_with_events(&self.drive, &());
         }
     }
 
@@ -291,6 +329,12 @@ impl Engine for Rapier3d {
     // The wheels' spin relative to the shell.
     fn wheel_speeds(&self, i: usize) -> (f64, f64) {
         let robot = &self.robots[i];
+        let Some([left, right]) = robot.motors else {
+            // A wheel driven through its contacts spins as commanded; any slip is
+            // at the floor, where an encoder does not see it either.
+            let [left, right] = self.drive.speeds[i];
+            return (left as f64, right as f64);
+        };
         let shell = self.shell(i);
         let axle = *shell.rotation() * Vec3::Y;
         let rim = |h: ImpulseJointHandle| {
@@ -300,7 +344,7 @@ impl Engine for Rapier3d {
                 (spin * self.wheel_radius) as f64
             })
         };
-        (rim(robot.motors[0]), rim(robot.motors[1]))
+        (rim(left), rim(right))
     }
 
     fn front_partner(&self, i: usize) -> Option<usize> {
@@ -375,5 +419,52 @@ impl Engine for Rapier3d {
     fn connector(&self, i: usize, which: Connector) -> [f64; 3] {
         let p = self.connector_point(i, which);
         [p.x as f64, p.y as f64, p.z as f64]
+    }
+}
+
+/// The physics hook that drives contact-modelled wheels: each wheel contact's
+/// surface moves as a rim spinning at the commanded speed about the axle would,
+/// and the friction solver does the rest, slip included.
+struct WheelDrive {
+    /// Commanded rim speeds, m/s, left and right, per robot.
+    speeds: Vec<[f32; 2]>,
+    wheel_radius: f32,
+}
+
+impl WheelDrive {
+    /// A wheel collider's `user_data`: robot and side, plus one so that 0 marks
+    /// every other collider.
+    fn tag(robot: usize, side: usize) -> u128 {
+        (robot * 2 + side + 1) as u128
+    }
+}
+
+impl PhysicsHooks for WheelDrive {
+    fn modify_solver_contacts(&self, ctx: &mut ContactModificationContext) {
+        let (c1, c2) = (&ctx.colliders[ctx.collider1], &ctx.colliders[ctx.collider2]);
+        let (wheel, sign) = match (c1.user_data, c2.user_data) {
+            (0, 0) => return,
+            (0, _) => (c2, -1.0),
+            _ => (c1, 1.0),
+        };
+        let tag = (wheel.user_data - 1) as usize;
+        let spin = self.speeds[tag / 2][tag % 2] / self.wheel_radius;
+        let axle = wheel.rotation() * Vec3::Y;
+        let centre = wheel.translation();
+        let Some(rigid) = ctx.rigid_mut() else {
+            return;
+        };
+        let normal = *rigid.normal;
+        for contact in rigid.solver_contacts.iter_mut() {
+            let at = if sign > 0.0 {
+                contact.anchor1
+            } else {
+                contact.anchor2
+            };
+            // The rim's surface moves backward at the bottom when the wheel rolls
+            // the robot forward; rapier takes it as extra motion of body 1's surface.
+            let surface = spin * axle.cross(at - centre);
+            contact.tangent_velocity = sign * (surface - normal * normal.dot(surface));
+        }
     }
 }

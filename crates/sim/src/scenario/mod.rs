@@ -247,6 +247,23 @@ pub struct PhysicsSpec {
     /// 60). Softer contacts let a shell sink further into what it is pushed against.
     #[serde(default = "default_static_contact_hz")]
     pub static_contact_hz: f64,
+    /// How the 3D engine models a robot's wheels (`"bodies"` by default).
+    #[serde(default)]
+    pub wheels: WheelModel,
+}
+
+/// How the 3D engine models a robot's two wheels.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WheelModel {
+    /// Each wheel its own body on a motorised hinge: three bodies and two joints a
+    /// robot, with the wheels' inertia and the motors' pull.
+    #[default]
+    Bodies,
+    /// Each wheel a ball on the shell's one body, driven by setting its floor
+    /// contacts' surface speed to the commanded rim speed: no wheel bodies and no
+    /// joints, so about half the solver's work (docs/performance.md).
+    Contact,
 }
 
 fn default_static_contact_hz() -> f64 {
