@@ -267,8 +267,9 @@ impl Engine for Rapier3d {
     fn set_wheel_speeds(&mut self, i: usize, left: f64, right: f64) {
         let speeds = [left as f32, right as f32];
         let robot = &self.robots[i];
-        if robot.motors.is_none() && (speeds != self.drive.speeds[i] || speeds != [0.0; 2]) {
-            // Nothing else wakes a contact-driven robot that has fallen asleep.
+        if robot.motors.is_none() && (speeds != [0.0; 2] || self.drive.speeds[i] != [0.0; 2]) {
+            // Nothing else wakes a contact-driven robot that has fallen asleep; one
+            // braked before and now may sleep on.
             self.world.bodies[robot.shell].wake_up(true);
         }
         self.drive.speeds[i] = speeds;
@@ -442,10 +443,10 @@ impl WheelDrive {
 impl PhysicsHooks for WheelDrive {
     fn modify_solver_contacts(&self, ctx: &mut ContactModificationContext) {
         let (c1, c2) = (&ctx.colliders[ctx.collider1], &ctx.colliders[ctx.collider2]);
-        let (wheel, sign) = match (c1.user_data, c2.user_data) {
+        let (wheel, wheel_first) = match (c1.user_data, c2.user_data) {
             (0, 0) => return,
-            (0, _) => (c2, -1.0),
-            _ => (c1, 1.0),
+            (0, _) => (c2, false),
+            _ => (c1, true),
         };
         let tag = (wheel.user_data - 1) as usize;
         let spin = self.speeds[tag / 2][tag % 2] / self.wheel_radius;
@@ -456,7 +457,7 @@ impl PhysicsHooks for WheelDrive {
         };
         let normal = *rigid.normal;
         for contact in rigid.solver_contacts.iter_mut() {
-            let at = if sign > 0.0 {
+            let at = if wheel_first {
                 contact.anchor1
             } else {
                 contact.anchor2
@@ -464,7 +465,8 @@ impl PhysicsHooks for WheelDrive {
             // The rim's surface moves backward at the bottom when the wheel rolls
             // the robot forward; rapier takes it as extra motion of body 1's surface.
             let surface = spin * axle.cross(at - centre);
-            contact.tangent_velocity = sign * (surface - normal * normal.dot(surface));
+            let along = surface - normal * normal.dot(surface);
+            contact.tangent_velocity = if wheel_first { along } else { -along };
         }
     }
 }
