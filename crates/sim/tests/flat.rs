@@ -80,6 +80,28 @@ fn flat_contacts_keep_discs_apart_and_out_of_walls() {
     }
 }
 
+/// Drives each of the `n` discs with the Snakebot gait at time `t`, as module
+/// `id` of a chain of `size` for `(id, size) = module(k)`.
+fn crawl(
+    flat: &mut Flat,
+    s: &Scenario,
+    t: f64,
+    n: usize,
+    module: impl Fn(usize) -> (usize, usize),
+) {
+    for k in 0..n {
+        let (id, size) = module(k);
+        let mut a = snakeswarm_sim::robot::Actuation::default();
+        snakeswarm_sim::robot::Gait::new(s.snakebot.clone(), id, size, 0.0, 0.0).actuate(
+            t,
+            flat.pose(k).heading,
+            &mut a,
+        );
+        flat.set_wheel_speeds(k, a.left, a.right);
+        flat.set_pitch(k, a.pitch);
+    }
+}
+
 /// A docked chain stays straight as it is driven into a wall at an angle, and a
 /// chain too short to climb is held at a low wall while a long one gets over.
 #[test]
@@ -104,16 +126,7 @@ fn flat_docks_are_rigid_and_low_walls_stop_short_chains() {
         let dt = s.physics.control_step;
         for step in 0..(60.0 / dt) as usize {
             let t = step as f64 * dt;
-            for k in 0..n {
-                let mut a = snakeswarm_sim::robot::Actuation::default();
-                snakeswarm_sim::robot::Gait::new(s.snakebot.clone(), k, n, 0.0, 0.0).actuate(
-                    t,
-                    flat.pose(k).heading,
-                    &mut a,
-                );
-                flat.set_wheel_speeds(k, a.left, a.right);
-                flat.set_pitch(k, a.pitch);
-            }
+            crawl(&mut flat, &s, t, n, |k| (k, n));
             flat.step();
             for k in 1..n {
                 assert_eq!(flat.dock_yaw(k), Some(0.0));
@@ -184,6 +197,56 @@ fn the_shipped_flat_table_matches_a_fresh_3d_measurement() {
             2 * crossed > seeds.len(),
             table.hold(n, height).is_some(),
             "{n} modules at {height} m: {crossed} of 3 seeds crossed in 3D, against the table"
+        );
+    }
+}
+
+/// A chain split on top of a low wall goes on only with a part long enough to
+/// climb: a 15-module chain is cut after its tenth module once its head is over
+/// the wall, and the 5 modules behind never get past it while the 10 in front do.
+#[test]
+fn a_chain_split_on_a_low_wall_leaves_the_short_part_behind() {
+    let (mut s, arena) = common::floor(4.0, 1.0, vec![common::low_wall(1.5, 0.04)]);
+    s.engine = EngineKind::Flat;
+    let wall = *arena.walls.last().unwrap();
+    let (n, cut) = (15, 10);
+    let d = s.robot.diameter;
+    let starts: Vec<_> = (0..n).map(|k| (1.4 - k as f64 * d, 0.5, 0.0)).collect();
+    let mut flat = Flat::new(&s, &arena, &starts, FlatCalibration::built_in());
+    for k in 1..n {
+        flat.dock(k, k - 1);
+    }
+    let dt = s.physics.control_step;
+    let mut split = false;
+    for step in 0..(90.0 / dt) as usize {
+        let t = step as f64 * dt;
+        if !split && flat.pose(0).position[0] > wall.x_max + d / 2.0 {
+            flat.set_front_connector(cut, false);
+            split = true;
+        }
+        crawl(&mut flat, &s, t, n, |k| {
+            if k < cut {
+                (k, cut)
+            } else {
+                (k - cut, n - cut)
+            }
+        });
+        flat.step();
+    }
+    assert!(split, "the head reached the far side of the wall");
+    let x = |k: usize| flat.pose(k).position[0];
+    for k in 0..cut {
+        assert!(
+            x(k) > wall.x_max,
+            "module {k} of the front part crossed: x = {:.2}",
+            x(k)
+        );
+    }
+    for k in cut..n {
+        assert!(
+            x(k) < wall.x_min,
+            "module {k} of the short part stayed: x = {:.2}",
+            x(k)
         );
     }
 }

@@ -501,6 +501,31 @@ impl Flat {
             }
         }
         self.holds = holds;
+        // A chain that loses modules on the wall must carry itself over with what
+        // is left, as in 3D: the modules of a part too short to climb, or of a
+        // lone robot, fall back to the side they came from unless they are over
+        // the top. Without this a module that left mid-pass drove on over the
+        // wall alone, and evolution learnt to leave a Snakebot on every wall top.
+        for chain in bodies.iter() {
+            for &m in chain {
+                let Some((w, east)) = self.discs[m].passing else {
+                    continue;
+                };
+                let wall = &self.walls[w];
+                if self.calibration.hold(chain.len(), wall.height).is_some() {
+                    continue;
+                }
+                let middle = (wall.x_min + wall.x_max) / 2.0;
+                let over = if east {
+                    self.discs[m].x > middle
+                } else {
+                    self.discs[m].x < middle
+                };
+                if !over {
+                    self.discs[m].passing = None;
+                }
+            }
+        }
         for d in &mut self.discs {
             if let Some((w, east)) = d.passing {
                 let wall = &self.walls[w];
