@@ -6,7 +6,7 @@ mod common;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use snakeswarm_sim::climb::climb;
-use snakeswarm_sim::engine::{Engine, Flat, FlatCalibration};
+use snakeswarm_sim::engine::{Engine, Flat, FlatCalibration, Rapier3d};
 use snakeswarm_sim::scenario::{EngineKind, Scenario, WallKind, WallSpec};
 
 /// A crowd of 40 discs in a 1 m x 0.6 m box with a low and a high wall, driven
@@ -248,5 +248,65 @@ fn a_chain_split_on_a_low_wall_leaves_the_short_part_behind() {
             "module {k} of the short part stayed: x = {:.2}",
             x(k)
         );
+    }
+}
+
+/// A lone robot's forward speed (m/s) and turn rate (rad/s) over 9.6 s of wheel
+/// speeds `(left, right)`, after 1 s of settling and 2 s of speeding up.
+fn drive_response(engine: &mut impl Engine, dt: f64, (left, right): (f64, f64)) -> (f64, f64) {
+    for step in 0..90 {
+        if step >= 30 {
+            engine.set_wheel_speeds(0, left, right);
+        }
+        engine.step();
+    }
+    let (mut forward, mut turned) = (0.0, 0.0);
+    let mut last = engine.pose(0);
+    let steps = 300;
+    for _ in 0..steps {
+        engine.set_wheel_speeds(0, left, right);
+        engine.step();
+        let now = engine.pose(0);
+        let (dx, dy) = (
+            now.position[0] - last.position[0],
+            now.position[1] - last.position[1],
+        );
+        forward += dx * last.heading.cos() + dy * last.heading.sin();
+        turned += snakeswarm_sim::robot::wrap_angle(now.heading - last.heading);
+        last = now;
+    }
+    let t = steps as f64 * dt;
+    (forward / t, turned / t)
+}
+
+/// The flat engine moves a free robot by the kinematics of its wheels; 3D's
+/// wheels slip a little in tight turns. From straight runs to turns on the spot,
+/// at full and half speed, the two agree within 12% in speed and turn rate, so
+/// the free robots' motion is not where the engines' docking times part.
+#[test]
+fn a_lone_robot_drives_alike_in_both_engines() {
+    let (s, arena) = common::floor(8.0, 8.0, vec![]);
+    let (dt, top, track) = (
+        s.physics.control_step,
+        s.robot.max_speed,
+        s.robot.wheel_track,
+    );
+    for speed in [top, top / 2.0] {
+        for ratio in [1.0, 0.5, 0.0, -0.5, -1.0] {
+            let wheels = (speed * ratio, speed);
+            let start = [(4.0, 4.0, 0.0)];
+            let (v3, w3) = drive_response(&mut Rapier3d::new(&s, &arena, &start), dt, wheels);
+            let mut flat = Flat::new(&s, &arena, &start, FlatCalibration::built_in());
+            let (vf, wf) = drive_response(&mut flat, dt, wheels);
+            let (v, w) = ((wheels.0 + wheels.1) / 2.0, (wheels.1 - wheels.0) / track);
+            for (what, three_d, flat, kinematic) in [("speed", v3, vf, v), ("turn rate", w3, wf, w)]
+            {
+                let scale = kinematic.abs().max(0.01);
+                assert!(
+                    (three_d - flat).abs() < 0.12 * scale,
+                    "wheels {wheels:?}: {what} {three_d:.4} in 3D, {flat:.4} flat"
+                );
+            }
+        }
     }
 }
