@@ -458,8 +458,9 @@ impl Flat {
     }
 
     /// Holds each crawling chain whose head meets a low wall, and lets it over once
-    /// it has been held as long as the calibration says; clears the mark of
-    /// modules that are past their wall.
+    /// it has been held as long as the calibration says; ends the pass of modules
+    /// left in a part too short to climb, and clears the mark of modules that are
+    /// past their wall.
     fn climb(&mut self, bodies: &Bodies) {
         let r = self.radius;
         let mut holds = Vec::new();
