@@ -4,8 +4,11 @@
 //! trials; RSS that grows while the count stays flat is the allocator's.
 //!
 //! ```sh
-//! cargo run --release -p snakeswarm-sim --example live_bytes -- TRIALS SECONDS [3d|flat]
+//! cargo run --release -p snakeswarm-sim --example live_bytes -- TRIALS SECONDS [3d|flat] [keep]
 //! ```
+//!
+//! With `keep`, each trial's outcome is kept, as `experiment heads` keeps them for
+//! its table, so the count shows what they weigh.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::process::ExitCode;
@@ -48,7 +51,7 @@ static ALLOCATOR: Counting = Counting;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: live_bytes TRIALS SECONDS [3d|flat]";
+    let usage = "usage: live_bytes TRIALS SECONDS [3d|flat] [keep]";
     let (Some(trials), Some(seconds)) = (
         args.first().and_then(|s| s.parse::<u64>().ok()),
         args.get(1).and_then(|s| s.parse::<f64>().ok()),
@@ -65,13 +68,25 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    let keep = match args.get(3).map(String::as_str) {
+        None => false,
+        Some("keep") => true,
+        Some(other) => {
+            eprintln!("unknown option {other:?}; {usage}");
+            return ExitCode::FAILURE;
+        }
+    };
     let scenario = Arc::new(scenario);
+    let mut kept = Vec::new();
     let start = LIVE.load(Ordering::Relaxed);
     for seed in 1..=trials {
         let mut world = World::new(scenario.clone(), seed);
         world.run_until(seconds, |_| {});
-        drop(world.outcome());
+        let outcome = world.outcome();
         drop(world);
+        if keep {
+            kept.push(outcome);
+        }
         let live = LIVE.load(Ordering::Relaxed) - start;
         println!("trial {seed}: {live} bytes still allocated since the first began");
     }
