@@ -224,12 +224,11 @@ fn a_chain_split_on_a_low_wall_leaves_the_short_part_behind() {
             flat.set_front_connector(cut, false);
             split = true;
         }
-        crawl(&mut flat, &s, t, n, |k| {
-            if k < cut {
-                (k, cut)
-            } else {
-                (k - cut, n - cut)
-            }
+        // Each part runs the gait as a chain of its own once cut.
+        crawl(&mut flat, &s, t, n, |k| match (split, k < cut) {
+            (false, _) => (k, n),
+            (true, true) => (k, cut),
+            (true, false) => (k - cut, n - cut),
         });
         flat.step();
     }
@@ -238,14 +237,14 @@ fn a_chain_split_on_a_low_wall_leaves_the_short_part_behind() {
     for k in 0..cut {
         assert!(
             x(k) > wall.x_max,
-            "module {k} of the front part crossed: x = {:.2}",
+            "module {k} of the front part should have crossed: x = {:.2}",
             x(k)
         );
     }
     for k in cut..n {
         assert!(
             x(k) < wall.x_min,
-            "module {k} of the short part stayed: x = {:.2}",
+            "module {k} of the short part should have stayed west: x = {:.2}",
             x(k)
         );
     }
