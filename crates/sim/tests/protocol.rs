@@ -530,3 +530,32 @@ fn six_scattered_robots_assemble_into_one_snakebot() {
         );
     }
 }
+
+/// A waiting robot 2 cm from a side wall, where a head that led out along the wall
+/// stops. A docker coming in at an angle has the wall in its IR rays next to the
+/// standoff point; it must still get there, not steer away from the wall again and
+/// again until the waiting robot gives up on it.
+#[test]
+fn a_docker_reaches_a_waiting_robot_beside_a_wall() {
+    let y = 1.5 - RADIUS - 0.02;
+    let dockers = [
+        (1.2, 0.9, 0.5),
+        (1.5, 1.2, 2.0),
+        (1.0, 1.4, 0.0),
+        (1.7, 0.6, -1.0),
+    ];
+    for (k, docker) in dockers.into_iter().enumerate() {
+        let mut h = Harness::new(&[(2.0, y, 0.0), docker], 0, k as u64 + 1);
+        let docked = h.run_until(60.0, |h| h.bots[1].front == Some(0));
+        let b = &h.bots[1];
+        assert!(
+            docked,
+            "docker from {docker:?}: not docked after {:.0} s, at ({:.3}, {:.3}) heading {:.2}",
+            h.time(),
+            b.pos[0],
+            b.pos[1],
+            b.heading
+        );
+        eprintln!("docker from {docker:?}: docked at {:.1} s", h.time());
+    }
+}

@@ -42,8 +42,11 @@ pub(super) enum Stage {
 /// Creeping speed of the final straight approach, m/s: slow enough for the IR
 /// centring to act; the electromagnet's 3 cm reach forgives the rest.
 pub(super) const CREEP: f64 = 0.1;
-/// Speed over the last 5 cm to the standoff point, m/s.
+/// Speed over the last stretch to the standoff point, m/s.
 pub(super) const ARRIVE: f64 = 0.08;
+/// The last stretch to the standoff point, metres: driven slowly and without
+/// steering round what the IR rays see.
+pub(super) const ARRIVE_WITHIN: f64 = 0.05;
 /// Lateral clearance kept from the waiting chain's axis when steering round it, metres.
 pub(super) const CHAIN_CLEARANCE: f64 = 0.10;
 
@@ -145,7 +148,8 @@ impl Approach {
     }
 
     /// Drives round the waiting chain (planned) and round anything else the IR rays
-    /// see (reactive) to the standoff point.
+    /// see (reactive) to the standoff point, and directly at it over the last
+    /// stretch.
     pub(super) fn drive_to_standoff(
         &mut self,
         params: &DockingParams,
@@ -161,9 +165,16 @@ impl Approach {
             return Stage::Align;
         }
         let waypoint = self.waypoint(params, me, target);
-        let near_goal = me.distance(standoff) < 0.05;
-        let speed = if near_goal { ARRIVE } else { params.max_speed };
-        self.avoiding_or(params, p, a, |a| go_to(a, params, p, waypoint, speed));
+        if me.distance(standoff) < ARRIVE_WITHIN {
+            // What the IR rays see this close is the waiting robot, or a wall beside
+            // it: steering away from that would undo the approach every time.
+            self.detour = None;
+            go_to(a, params, p, waypoint, ARRIVE);
+        } else {
+            self.avoiding_or(params, p, a, |a| {
+                go_to(a, params, p, waypoint, params.max_speed)
+            });
+        }
         Stage::ToStandoff
     }
 
