@@ -35,9 +35,9 @@ fn assert_sound(trials: &[Outcome], heads: usize) {
     for o in trials {
         assert_sound_trial(o, heads);
     }
-    // A Snakebot pressed into a high wall beside a side wall rolls a module over in
-    // about one trial in thirty (docs/hormone.md), an open fidelity question; two
-    // in five would mean something got worse.
+    // A moving Snakebot rolls a module over in about one trial in thirty (3 of the
+    // 90 in docs/hormone.md's table; one was pressed into a high wall beside a side
+    // wall), an open fidelity question; two in five would mean something got worse.
     let toppled: Vec<u64> = trials
         .iter()
         .filter(|o| o.modules_toppled > 0)
