@@ -508,30 +508,18 @@ impl Flat {
         // the top. Without this a module that left mid-pass drove on over the
         // wall alone, and evolution learnt to leave a Snakebot on every wall top.
         for chain in bodies.iter() {
+            let climbs = |height| self.calibration.hold(chain.len(), height).is_some();
             for &m in chain {
                 let Some((w, east)) = self.discs[m].passing else {
                     continue;
                 };
                 let wall = &self.walls[w];
-                if self.calibration.hold(chain.len(), wall.height).is_some() {
-                    continue;
-                }
+                let x = self.discs[m].x;
+                let beyond = |edge: f64| if east { x > edge } else { x < edge };
                 let middle = (wall.x_min + wall.x_max) / 2.0;
-                let over = if east {
-                    self.discs[m].x > middle
-                } else {
-                    self.discs[m].x < middle
-                };
-                if !over {
+                let far_face = if east { wall.x_max + r } else { wall.x_min - r };
+                if beyond(far_face) || !(climbs(wall.height) || beyond(middle)) {
                     self.discs[m].passing = None;
-                }
-            }
-        }
-        for d in &mut self.discs {
-            if let Some((w, east)) = d.passing {
-                let wall = &self.walls[w];
-                if (east && d.x > wall.x_max + r) || (!east && d.x < wall.x_min - r) {
-                    d.passing = None;
                 }
             }
         }

@@ -158,14 +158,14 @@ impl Approach {
         target: DVec2,
     ) -> Stage {
         let me = DVec2::from(p.odometry);
-        let standoff = self.standoff_point(params, target);
-        if me.distance(standoff) < 0.01 {
+        let to_go = me.distance(self.standoff_point(params, target));
+        if to_go < 0.01 {
             a.left = 0.0;
             a.right = 0.0;
             return Stage::Align;
         }
         let waypoint = self.waypoint(params, me, target);
-        if me.distance(standoff) < ARRIVE_WITHIN {
+        if to_go < ARRIVE_WITHIN {
             // What the IR rays see this close is the waiting robot, or a wall beside
             // it: steering away from that would undo the approach every time.
             self.detour = None;
