@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
-use snakeswarm_sim::calibration::{Spread, flat_calibration, pheromone_levels};
+use snakeswarm_sim::calibration::{Spread, flat_calibration, pheromone_levels, wheel_response};
 use snakeswarm_sim::climb::climb;
 use snakeswarm_sim::scenario::EngineKind;
 
@@ -16,7 +16,8 @@ use crate::output::{load_scenario, run_trials, write_atomic};
 pub enum Target {
     /// The `lowestPH` robots sense, against the paper's 600.
     Pheromone,
-    /// The flat engine's table, measured in 3D: Snakebot speeds and climbing holds.
+    /// The flat engine's table, measured in 3D: a lone robot's wheel response,
+    /// Snakebot speeds and climbing holds.
     Flat,
 }
 
@@ -114,7 +115,7 @@ fn flat(args: CalibrateArgs) -> Result<()> {
             climbs.push((l, h, o.to_vec()));
         }
     }
-    let table = flat_calibration(&scenario, &speeds, &climbs);
+    let table = flat_calibration(&scenario, wheel_response(&scenario), &speeds, &climbs);
     let header = format!(
         "# The flat engine's table, measured in 3D by `snakeswarm calibrate flat` on the\n\
          # {} scenario ({} seeds a cell, {} s a climb). Rewrite it with that command\n\
@@ -127,6 +128,14 @@ fn flat(args: CalibrateArgs) -> Result<()> {
         return Ok(());
     }
     println!("wrote {}", args.out.display());
+    println!(
+        "a lone robot: lag {} s, speed x{}, turn x{}, encoders x{}, encoder lead {} s",
+        table.wheel_lag_s,
+        table.forward_scale,
+        table.turn_scale,
+        table.encoder_scale,
+        table.encoder_lead_s
+    );
     println!(
         "{:>8} {:>8}  hold at the wall, s, per height",
         "modules", "m/s"

@@ -5,9 +5,13 @@ mod common;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+
+use snakeswarm_sim::World;
+use snakeswarm_sim::calibration::wheel_response;
 use snakeswarm_sim::climb::climb;
 use snakeswarm_sim::engine::{Engine, Flat, FlatCalibration, Rapier3d};
-use snakeswarm_sim::scenario::{EngineKind, Scenario, WallKind, WallSpec};
+use snakeswarm_sim::scenario::{ControllerKind, EngineKind, Scenario, WallKind, WallSpec};
 
 /// A crowd of 40 discs in a 1 m x 0.6 m box with a low and a high wall, driven
 /// at random (new wheel speeds every second) for 60 s: no two discs ever overlap
@@ -155,7 +159,10 @@ fn the_flat_calibration_survives_a_write_and_a_read() {
     let table = FlatCalibration::built_in();
     let again = FlatCalibration::from_toml_str(&table.to_toml(), "written").unwrap();
     assert_eq!(again, table);
-    let bad = FlatCalibration::from_toml_str("speed = [[3, -1.0]]\nclimb = []\n", "bad.toml");
+    let bad = FlatCalibration::from_toml_str(
+        "wheel_lag_s = 0.3\nforward_scale = 1.0\nturn_scale = 1.0\nencoder_scale = 1.0\nencoder_lead_s = 0.0\nspeed = [[3, -1.0]]\nclimb = []\n",
+        "bad.toml",
+    );
     let message = bad.unwrap_err().to_string();
     assert!(
         message.contains("bad.toml") && message.contains("speed[0]"),
@@ -164,12 +171,41 @@ fn the_flat_calibration_survives_a_write_and_a_read() {
 }
 
 /// The shipped table against a short fresh 3D measurement of the cells the
-/// corridor uses, over three seeds: a 9- and a 15-module chain's median speed on
-/// flat floor, and whether most of them cross the 4 cm wall.
+/// corridor uses, over three seeds: a lone robot's wheel response, a 9- and a
+/// 15-module chain's median speed on flat floor, and whether most of them cross
+/// the 4 cm wall.
 #[test]
 fn the_shipped_flat_table_matches_a_fresh_3d_measurement() {
     let s = Scenario::corridor();
     let table = FlatCalibration::built_in();
+    let wheels = wheel_response(&s);
+    for (what, fresh, shipped, within) in [
+        ("wheel_lag_s", wheels.lag_s, table.wheel_lag_s, 0.02),
+        (
+            "forward_scale",
+            wheels.forward_scale,
+            table.forward_scale,
+            0.01,
+        ),
+        ("turn_scale", wheels.turn_scale, table.turn_scale, 0.01),
+        (
+            "encoder_scale",
+            wheels.encoder_scale,
+            table.encoder_scale,
+            0.001,
+        ),
+        (
+            "encoder_lead_s",
+            wheels.encoder_lead_s,
+            table.encoder_lead_s,
+            0.005,
+        ),
+    ] {
+        assert!(
+            (fresh - shipped).abs() <= within,
+            "{what}: {fresh} measured in 3D, {shipped} in the table"
+        );
+    }
     let height = s
         .arena
         .walls
@@ -306,6 +342,89 @@ fn a_lone_robot_drives_alike_in_both_engines() {
                     "wheels {wheels:?}: {what} {three_d:.4} in 3D, {flat:.4} flat"
                 );
             }
+        }
+    }
+}
+
+/// From rest, a lone robot speeds up and counts its wheels' turns alike in both
+/// engines: the distance it covers in its first 0.32 s and 1 s of full speed
+/// ahead, and the heading it turns through in as long on the spot, agree within
+/// 15% (3D's first steps lag a little more than a first-order lag does), and
+/// what its encoders read over the distance it covered within 0.3%.
+#[test]
+fn a_lone_robot_speeds_up_and_reads_its_encoders_alike_in_both_engines() {
+    let (s, arena) = common::floor(8.0, 8.0, vec![]);
+    let (dt, v) = (s.physics.control_step, s.robot.max_speed);
+    let start = [(4.0, 4.0, 0.0)];
+    // Distance (or turn) after 10 and 31 steps of `wheels`, and encoder distance
+    // over distance.
+    let from_rest = |engine: &mut dyn Engine, (left, right): (f64, f64)| {
+        for _ in 0..30 {
+            engine.step();
+        }
+        let p0 = engine.pose(0);
+        let (mut encoders, mut at) = (0.0, Vec::new());
+        for step in 1..=31 {
+            engine.set_wheel_speeds(0, left, right);
+            engine.step();
+            let (l, r) = engine.wheel_speeds(0);
+            encoders += (l + r) / 2.0 * dt;
+            let p = engine.pose(0);
+            if step == 10 || step == 31 {
+                let moved = if left == right {
+                    p.position[0] - p0.position[0]
+                } else {
+                    snakeswarm_sim::robot::wrap_angle(p.heading - p0.heading)
+                };
+                at.push(moved);
+            }
+        }
+        let moved = engine.pose(0).position[0] - p0.position[0];
+        (at, encoders / moved)
+    };
+    for wheels in [(v, v), (-v, v)] {
+        let (three_d, scale_3d) = from_rest(&mut Rapier3d::new(&s, &arena, &start), wheels);
+        let mut flat = Flat::new(&s, &arena, &start, FlatCalibration::built_in());
+        let (flat, scale_flat) = from_rest(&mut flat, wheels);
+        for (k, (a, b)) in three_d.iter().zip(&flat).enumerate() {
+            assert!(
+                (a - b).abs() <= 0.15 * a.abs(),
+                "wheels {wheels:?}, sample {k}: {a:.4} in 3D, {b:.4} flat"
+            );
+        }
+        if wheels.0 == wheels.1 {
+            assert!(
+                (scale_3d - scale_flat).abs() <= 0.003,
+                "encoders over distance: {scale_3d:.4} in 3D, {scale_flat:.4} flat"
+            );
+        }
+    }
+}
+
+/// A robot started in the start area's north-west corner, its IR rays on both
+/// walls, swarms out of it within 10 s in both engines, over 6 seeds (headings).
+/// A flat engine whose wheels answered at once turned it to and fro on the spot
+/// between the two walls for as long as it swarmed.
+#[test]
+fn a_robot_swarms_out_of_a_corner_in_both_engines() {
+    for engine in [EngineKind::ThreeD, EngineKind::Flat] {
+        let mut s = Scenario::corridor();
+        s.engine = engine;
+        s.start.robots = 1;
+        let width = s.arena.width;
+        s.start.x = [0.0, 0.15];
+        s.start.y = [width - 0.1, width];
+        let s = Arc::new(s);
+        for seed in 1..=6 {
+            let mut world = World::with_controller(s.clone(), seed, ControllerKind::Swarm);
+            let [x0, y0, _] = world.robots()[0].pose.position;
+            world.run_until(10.0, |_| {});
+            let [x, y, _] = world.robots()[0].pose.position;
+            let moved = (x - x0).hypot(y - y0);
+            assert!(
+                moved > 0.1,
+                "{engine}, seed {seed}: {moved:.3} m from ({x0:.3}, {y0:.3}) after 10 s"
+            );
         }
     }
 }

@@ -31,6 +31,22 @@ const CONTACT_TOLERANCE: f64 = 1e-4;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlatCalibration {
+    /// How quickly a robot's wheels follow a new command, seconds: the time
+    /// constant of the first-order lag that a lone 3D robot's body speed shows
+    /// (motor torque against the body's inertia and the shell's friction).
+    pub wheel_lag_s: f64,
+    /// A lone robot's settled speed over its wheels' rim speed, straight ahead.
+    pub forward_scale: f64,
+    /// A lone robot's settled turn rate over what its wheels imply, on the spot:
+    /// 3D's wheels skid a little when they turn it.
+    pub turn_scale: f64,
+    /// What the encoders read over the distance the body travels, cruising: 3D's
+    /// wheels slip a little, and odometry built on them drifts.
+    pub encoder_scale: f64,
+    /// Seconds by which the encoders run ahead of the body while it speeds up (and
+    /// behind while it slows): their reading exceeds the body's speed by this
+    /// times its acceleration.
+    pub encoder_lead_s: f64,
     /// `(modules, m/s)`: a chain's speed on flat floor, ascending in modules.
     pub speed: Vec<(usize, f64)>,
     /// One row per measured chain length and wall height.
@@ -85,6 +101,30 @@ impl FlatCalibration {
     }
 
     fn validate(&self) -> Result<(), (String, String)> {
+        if !(self.wheel_lag_s.is_finite() && self.wheel_lag_s >= 0.0) {
+            return Err((
+                "wheel_lag_s".into(),
+                "needs a finite time of 0 s or more".into(),
+            ));
+        }
+        for (field, ratio) in [
+            ("forward_scale", self.forward_scale),
+            ("turn_scale", self.turn_scale),
+            ("encoder_scale", self.encoder_scale),
+        ] {
+            if !(ratio.is_finite() && ratio > 0.0 && ratio <= 2.0) {
+                return Err((
+                    field.into(),
+                    "needs a finite ratio above 0 and at most 2".into(),
+                ));
+            }
+        }
+        if !(self.encoder_lead_s.is_finite() && self.encoder_lead_s.abs() < 1.0) {
+            return Err((
+                "encoder_lead_s".into(),
+                "needs a finite time under 1 s either way".into(),
+            ));
+        }
         if self.speed.is_empty() {
             return Err(("speed".into(), "needs at least one chain length".into()));
         }
@@ -143,15 +183,19 @@ struct Disc {
     x: f64,
     y: f64,
     heading: f64,
-    /// Commanded rim speeds, m/s.
-    left: f64,
-    right: f64,
+    /// Commanded rim speeds (left, right), m/s.
+    command: (f64, f64),
+    /// Rim speeds the wheels have reached, following `command` with the
+    /// calibrated lag, m/s.
+    rim: (f64, f64),
     /// Where the disc stood before the last step: `(x, y, heading)`.
     before: (f64, f64, f64),
-    /// Rim speeds that the disc's actual motion in the last step implies, as
-    /// encoders on wheels that do not slip would read them: a robot pushing
-    /// against a wall reads 0, so its odometry does not run away.
+    /// Rim speeds as the encoders read them: the disc's actual motion in the last
+    /// step, with the calibrated slip (a robot pushing against a wall reads 0, so
+    /// its odometry does not run away).
     measured: (f64, f64),
+    /// The disc's forward speed over the last step, m/s.
+    forward: f64,
     /// The pitch target: a chain told to bend is running its gait.
     pitch: f64,
     front: Option<usize>,
@@ -227,10 +271,11 @@ impl Flat {
                     x,
                     y,
                     heading,
-                    left: 0.0,
-                    right: 0.0,
+                    command: (0.0, 0.0),
+                    rim: (0.0, 0.0),
                     before: (x, y, heading),
                     measured: (0.0, 0.0),
+                    forward: 0.0,
                     pitch: 0.0,
                     front: None,
                     rear: None,
@@ -310,10 +355,17 @@ impl Flat {
         let n = chain.len();
         let forward: f64 = chain
             .iter()
-            .map(|&m| (self.discs[m].left + self.discs[m].right) / 2.0)
+            .map(|&m| (self.discs[m].rim.0 + self.discs[m].rim.1) / 2.0)
             .sum::<f64>()
             / n as f64;
-        let v = forward
+        // A lone robot drives and turns as a 3D one settles to; a chain's crawl and
+        // turn are its own (below).
+        let (forward_scale, turn_scale) = if n == 1 {
+            (self.calibration.forward_scale, self.calibration.turn_scale)
+        } else {
+            (1.0, 1.0)
+        };
+        let v = forward * forward_scale
             + if self.crawling(chain) {
                 self.calibration.speed(n)
             } else {
@@ -326,7 +378,7 @@ impl Flat {
         let half = self.track / 2.0;
         let drive: f64 = chain
             .iter()
-            .map(|&m| (self.discs[m].right - self.discs[m].left) * half)
+            .map(|&m| (self.discs[m].rim.1 - self.discs[m].rim.0) * half)
             .sum();
         let resist: f64 = (0..n)
             .map(|k| {
@@ -334,7 +386,7 @@ impl Flat {
                 2.0 * half * half + s * s
             })
             .sum();
-        let omega = drive / resist;
+        let omega = turn_scale * drive / resist;
         // Turn about the chain's middle, then advance.
         let head = chain[0];
         let [c, s] = self.dir(head);
@@ -647,8 +699,7 @@ impl Engine for Flat {
     }
 
     fn set_wheel_speeds(&mut self, i: usize, left: f64, right: f64) {
-        self.discs[i].left = left;
-        self.discs[i].right = right;
+        self.discs[i].command = (left, right);
     }
 
     fn set_pitch(&mut self, b: usize, pitch: f64) {
@@ -694,8 +745,17 @@ impl Engine for Flat {
     }
 
     fn step(&mut self) {
+        // The exact step response of a first-order lag over one step.
+        let lag = self.calibration.wheel_lag_s;
+        let follow = if lag > 0.0 {
+            1.0 - (-self.dt / lag).exp()
+        } else {
+            1.0
+        };
         for d in &mut self.discs {
             d.before = (d.x, d.y, d.heading);
+            d.rim.0 += (d.command.0 - d.rim.0) * follow;
+            d.rim.1 += (d.command.1 - d.rim.1) * follow;
         }
         let mut bodies = std::mem::take(&mut self.bodies);
         self.find_bodies(&mut bodies);
@@ -710,7 +770,10 @@ impl Engine for Flat {
             let (x, y, heading) = d.before;
             let forward = ((d.x - x) * heading.cos() + (d.y - y) * heading.sin()) / self.dt;
             let turn = crate::robot::wrap_angle(d.heading - heading) / self.dt;
-            d.measured = (forward - turn * half, forward + turn * half);
+            let encoder = forward * self.calibration.encoder_scale
+                + self.calibration.encoder_lead_s * (forward - d.forward) / self.dt;
+            d.forward = forward;
+            d.measured = (encoder - turn * half, encoder + turn * half);
         }
         self.time += self.dt;
     }
