@@ -196,7 +196,7 @@ pub fn wheel_response(base: &Scenario) -> WheelResponse {
     let ramp = (1.0 / dt).round() as usize;
     let excess = (sum(&encoder[..ramp]) - encoder_scale * sum(&body[..ramp])) * dt;
     let gained = body[ramp - 1];
-    // Three significant decimals keep the file readable.
+    // Three decimals (four for the encoders' fine slip) keep the file readable.
     let round = |x: f64| (x * 1000.0).round() / 1000.0;
     WheelResponse {
         lag_s: round(sum(&lags) / lags.len().max(1) as f64),
@@ -208,10 +208,10 @@ pub fn wheel_response(base: &Scenario) -> WheelResponse {
 }
 
 /// The flat engine's table from a robot's [`wheel_response`] and 3D trials of
-/// [`crate::climb::climb`]: `speeds` holds each chain length's trials on flat floor,
-/// `climbs` each length and wall height's (metres) trials against the wall. A
-/// length's speed is the median over its trials. A cell's hold is the median time its crossing trials took,
-/// less the time the chain needs to crawl that far at its speed; a cell where
+/// [`crate::climb::climb`]: `speeds` holds each chain length's trials on flat
+/// floor, `climbs` each length and wall height's (metres) trials against the
+/// wall. A length's speed is the median over its trials. A cell's hold is the
+/// median time its crossing trials took, less the time the chain needs to crawl that far at its speed; a cell where
 /// most trials never crossed cannot be climbed.
 pub fn flat_calibration(
     base: &Scenario,

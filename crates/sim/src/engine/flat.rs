@@ -1,8 +1,10 @@
 //! The flat engine: robots as discs on the floor plane, for evolution at scale.
 //!
 //! What it keeps of the 3D engine, and how:
-//! - free robots drive by differential-drive kinematics, and discs never overlap
-//!   each other or a wall (position-based contacts, a few sweeps per step);
+//! - free robots drive by differential-drive kinematics with a lone 3D robot's
+//!   lag, settled speed and turn, and wheel slip as its encoders read it; discs
+//!   never overlap each other or a wall (position-based contacts, a few sweeps
+//!   per step);
 //! - IR rays are 2D casts against discs and against walls taller than the ray;
 //! - docks are rigid links: a chain is one straight body, as the yaw lock keeps
 //!   it in 3D, which turns by its modules' wheels and crawls, while its pitch wave
@@ -11,7 +13,8 @@
 //!   that can climb it passes after being held at it for the time the 3D
 //!   climbing table gives for its length and the wall's height.
 //!
-//! The speeds and climbing times are a [`FlatCalibration`], measured in 3D.
+//! The wheel response, speeds and climbing times are a [`FlatCalibration`],
+//! measured in 3D.
 
 use serde::{Deserialize, Serialize};
 use smallvec::SmallVec;
