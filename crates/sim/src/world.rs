@@ -244,7 +244,7 @@ impl World {
             let [x, y, _] = pose.position;
             self.pheromone.deposit_at(x, y);
             let (l, r) = self.bodies.wheel_speeds(i);
-            let v = (l + r) / 2.0 * dt;
+            let v = (l + r) / 2.0 * dt / self.scenario.robot.odometry_scale;
             self.odometry[i][0] += v * pose.heading.cos();
             self.odometry[i][1] += v * pose.heading.sin();
         }

@@ -65,6 +65,11 @@ fn impossible_values_name_their_key_path() {
         ),
         (("loss = 0.0", "loss = 1.5"), "radio.loss", "at most 1"),
         (
+            ("odometry_scale = 1.0082", "odometry_scale = 0.0"),
+            "robot.odometry_scale",
+            "between 0.5 and 2",
+        ),
+        (
             ("evaporation_keep = 0.9995", "evaporation_keep = 1.2"),
             "pheromone.evaporation_keep",
             "at most 1",

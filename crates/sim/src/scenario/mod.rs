@@ -185,6 +185,10 @@ pub struct StartSpec {
     pub spacing: f64,
 }
 
+fn one() -> f64 {
+    1.0
+}
+
 /// One robot's body, drive, sensors and connectors. Body frame: +x forward,
 /// +y left, +z up, origin at the centre of the spherical shell.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -204,6 +208,13 @@ pub struct RobotSpec {
     pub wheel_mass: f64,
     /// Fastest wheel rim speed, m/s.
     pub max_speed: f64,
+    /// What the robot's encoders read per metre it travels, as its odometry was
+    /// calibrated: odometry divides the encoders' distance by this. A real robot's
+    /// wheels roll on a radius a little under the nominal one, and so do 3D's
+    /// (`snakeswarm calibrate flat` prints the figure as `encoders x`); 1 trusts
+    /// the nominal radius.
+    #[serde(default = "one")]
+    pub odometry_scale: f64,
     /// Directions of the IR rays in the horizontal plane, degrees, 0 = ahead, left positive.
     pub ir_angles_deg: Vec<f64>,
     /// How far an IR ray sees, measured from the shell's surface, metres.

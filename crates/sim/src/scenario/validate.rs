@@ -161,6 +161,12 @@ impl Scenario {
         positive("robot.wheel_mass", r.wheel_mass)?;
         positive("robot.max_speed", r.max_speed)?;
         positive("robot.ir_range", r.ir_range)?;
+        if !(r.odometry_scale.is_finite() && (0.5..=2.0).contains(&r.odometry_scale)) {
+            return Err(invalid(
+                "robot.odometry_scale",
+                "encoders read between 0.5 and 2 times the distance travelled",
+            ));
+        }
         let radius = r.diameter / 2.0;
         if 2.0 * r.wheel_mass >= r.mass {
             return Err(invalid(
