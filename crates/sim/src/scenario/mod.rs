@@ -185,6 +185,8 @@ pub struct StartSpec {
     pub spacing: f64,
 }
 
+/// Scenario files written before `robot.odometry_scale` existed trusted the
+/// nominal wheel radius.
 fn one() -> f64 {
     1.0
 }
