@@ -35,9 +35,9 @@ fn assert_sound(trials: &[Outcome], heads: usize) {
     for o in trials {
         assert_sound_trial(o, heads);
     }
-    // A moving Snakebot rolls a module over in about one trial in thirty (3 of the
-    // 90 in docs/hormone.md's table; one was pressed into a high wall beside a side
-    // wall), an open fidelity question; two in five would mean something got worse.
+    // A moving Snakebot rolls a module over in one trial in fifty to ninety (1 of the
+    // 90 in docs/hormone.md's table, 4 of 200 with 3 heads in docs/checks.md's soak),
+    // an open fidelity question; two in five would mean something got worse.
     let toppled: Vec<u64> = trials
         .iter()
         .filter(|o| o.modules_toppled > 0)
