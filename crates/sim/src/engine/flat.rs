@@ -229,6 +229,9 @@ pub struct Flat {
     capture_distance: f64,
     capture_cos: f64,
     calibration: FlatCalibration,
+    /// The share of the gap to a new wheel command that the rims close in one
+    /// step: the calibrated lag's exact step response.
+    wheel_follow: f64,
     holds: Vec<Hold>,
     /// The discs binned as they stand after the last step, for the rays.
     grid: Grid,
@@ -294,6 +297,11 @@ impl Flat {
             ir_range: r.ir_range,
             capture_distance: scenario.docking.capture_distance,
             capture_cos: scenario.docking.capture_angle_deg.to_radians().cos(),
+            wheel_follow: if calibration.wheel_lag_s > 0.0 {
+                1.0 - (-scenario.physics.control_step / calibration.wheel_lag_s).exp()
+            } else {
+                1.0
+            },
             calibration,
             holds: Vec::new(),
             bodies: Bodies::default(),
@@ -748,13 +756,7 @@ impl Engine for Flat {
     }
 
     fn step(&mut self) {
-        // The exact step response of a first-order lag over one step.
-        let lag = self.calibration.wheel_lag_s;
-        let follow = if lag > 0.0 {
-            1.0 - (-self.dt / lag).exp()
-        } else {
-            1.0
-        };
+        let follow = self.wheel_follow;
         for d in &mut self.discs {
             d.before = (d.x, d.y, d.heading);
             d.rim.0 += (d.command.0 - d.rim.0) * follow;
