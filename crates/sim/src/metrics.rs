@@ -186,10 +186,12 @@ impl Metrics {
             }
         }
         let reach = (self.radius_sq.sqrt() / self.spacing).ceil() as i64;
-        let (ci, cj) = (
-            (x / self.spacing).floor() as i64,
-            (y / self.spacing).floor() as i64,
-        );
+        // Truncation floors what is not negative, without a call to `floor`.
+        let cell = |v: f64| {
+            let f = v / self.spacing;
+            if f >= 0.0 { f as i64 } else { f.floor() as i64 }
+        };
+        let (ci, cj) = (cell(x), cell(y));
         let grid_ny = (self.grid.len() / self.grid_nx) as i64;
         for j in (cj - reach).max(0)..=(cj + reach).min(grid_ny - 1) {
             for i in (ci - reach).max(0)..=(ci + reach).min(self.grid_nx as i64 - 1) {

@@ -54,6 +54,16 @@ pub struct PheromoneGrid {
     /// Per cell, bit k set when pheromone may flow to neighbour k: the neighbour is
     /// on the floor, not a wall cell, and no wall stands between the two centres.
     open: Vec<u8>,
+    /// Per cell, the part of its own content it keeps when it diffuses:
+    /// `1 - diffusion / 8 * (open neighbours)`.
+    keep_own: Vec<f32>,
+    /// Per cell, the share it takes from each neighbour: `diffusion / 8`, or 0 in a
+    /// wall cell, which takes nothing.
+    take: Vec<f32>,
+    /// Floor cells with a closed neighbour that is not a wall cell (a wall passes
+    /// between their centres). The row-wise sum relies on closed neighbours holding
+    /// nothing, so these are summed neighbour by neighbour.
+    blocked: Vec<usize>,
     /// The range of columns outside which every cell is 0 in both buffers; it only
     /// grows. `None` while the field is empty.
     active: Option<(usize, usize)>,
@@ -117,6 +127,22 @@ impl PheromoneGrid {
                 }
             }
         }
+        let share = spec.diffusion as f32 / 8.0;
+        let keep_own = open
+            .iter()
+            .map(|m| 1.0 - share * m.count_ones() as f32)
+            .collect();
+        let take = wall.iter().map(|&w| if w { 0.0 } else { share }).collect();
+        let blocked = (0..nx * ny)
+            .filter(|&c| {
+                !wall[c]
+                    && NEIGHBOURS.iter().enumerate().any(|(k, (di, dj))| {
+                        let (ni, nj) = ((c % nx) as i64 + *di as i64, (c / nx) as i64 + *dj as i64);
+                        let in_grid = ni >= 0 && nj >= 0 && ni < nx as i64 && nj < ny as i64;
+                        in_grid && open[c] & (1 << k) == 0 && !wall[nj as usize * nx + ni as usize]
+                    })
+            })
+            .collect();
         Self {
             nx,
             ny,
@@ -128,6 +154,9 @@ impl PheromoneGrid {
             scratch: vec![0.0; nx * ny],
             wall,
             open,
+            keep_own,
+            take,
+            blocked,
             active: None,
         }
     }
@@ -188,7 +217,8 @@ impl PheromoneGrid {
 
     /// The cell under the point, if it is on the floor.
     pub fn cell_at(&self, x: f64, y: f64) -> Option<(usize, usize)> {
-        let (i, j) = ((x / self.cell).floor(), (y / self.cell).floor());
+        // Truncation floors what is not negative (and NaN is neither).
+        let (i, j) = (x / self.cell, y / self.cell);
         (i >= 0.0 && j >= 0.0 && (i as usize) < self.nx && (j as usize) < self.ny)
             .then_some((i as usize, j as usize))
     }
@@ -256,81 +286,127 @@ impl PheromoneGrid {
         let Some((active_lo, active_hi)) = self.active else {
             return;
         };
-        let (lo, hi) = (
-            active_lo.saturating_sub(1),
-            (active_hi + 1).min(self.nx - 1),
-        );
-        let share = self.diffusion / 8.0;
-        let nx = self.nx as isize;
-        let offsets: [isize; 8] = NEIGHBOURS.map(|(di, dj)| dj as isize * nx + di as isize);
-        let v = &self.values;
-        let (nxu, ny) = (self.nx, self.ny);
-        // A cell's new level from its own and its 8 neighbours' (in NEIGHBOURS
-        // order); a closed neighbour adds 0, which leaves the sum as if skipped.
-        let open_all = 1.0 - share * 8.0;
-        let level = |mask: u8, own: f32, around: [f32; 8]| {
-            let mut inflow = 0.0;
-            if mask == u8::MAX {
-                // Open all round, as most cells are.
-                for x in around {
-                    inflow += x;
-                }
-                return (own * open_all + share * inflow) * scale;
-            }
-            for (k, x) in around.into_iter().enumerate() {
-                inflow += if mask & (1 << k) != 0 { x } else { 0.0 };
-            }
-            let kept = own * (1.0 - share * mask.count_ones() as f32);
-            (kept + share * inflow) * scale
-        };
+        let (nx, ny) = (self.nx, self.ny);
+        let (lo, hi) = (active_lo.saturating_sub(1), (active_hi + 1).min(nx - 1));
+        // Cells off the floor's edge rows and columns sum their neighbours row-wise;
+        // those on the edges, with neighbours off the grid, one by one. Wall cells
+        // hold nothing in either buffer, so they are left alone.
+        let (a, b) = (lo.max(1), hi.min(nx - 2));
         for j in 0..ny {
-            let row = j * nxu;
-            // Inner cells read their neighbours from three row windows, with no
-            // index arithmetic; cells on the floor's edge look them up one by one.
-            let (a, b) = if j > 0 && j + 1 < ny {
-                (lo.max(1), hi.min(nxu - 2))
+            let row = j * nx;
+            let inner = j > 0 && j + 1 < ny && a <= b;
+            let edge = if inner {
+                [lo..a, b + 1..hi + 1]
             } else {
-                (hi + 1, hi)
+                [lo..hi + 1, 0..0]
             };
-            for i in (lo..=hi).filter(|&i| i < a || i > b) {
-                let c = row + i;
-                let mask = self.open[c];
-                let around = offsets.map(|off| {
-                    let n = c as isize + off;
-                    if n >= 0 && (n as usize) < v.len() {
-                        v[n as usize]
-                    } else {
-                        0.0
-                    }
-                });
-                self.scratch[c] = level(mask, v[c], around);
+            for c in edge.into_iter().flatten().map(|i| row + i) {
+                if !self.wall[c] {
+                    self.scratch[c] = self.level_at(c, scale);
+                }
             }
-            if a > b {
-                continue;
+            if inner {
+                let window = |r: usize| &self.values[r + a - 1..=r + b + 1];
+                diffuse_row(
+                    [window(row - nx), window(row), window(row + nx)],
+                    &self.keep_own[row + a..=row + b],
+                    &self.take[row + a..=row + b],
+                    scale,
+                    &mut self.scratch[row + a..=row + b],
+                );
             }
-            let window = |r: usize| &v[r + a - 1..=r + b + 1];
-            let cells = window(row - nxu)
-                .windows(3)
-                .zip(window(row).windows(3))
-                .zip(window(row + nxu).windows(3))
-                .zip(&self.open[row + a..=row + b])
-                .zip(&mut self.scratch[row + a..=row + b]);
-            for ((((d, m), u), &mask), out) in cells {
-                *out = level(mask, m[1], [m[2], u[2], u[1], u[0], m[0], d[0], d[1], d[2]]);
+        }
+        for k in 0..self.blocked.len() {
+            let c = self.blocked[k];
+            if (lo..=hi).contains(&(c % nx)) {
+                self.scratch[c] = self.level_at(c, scale);
             }
         }
         // Pheromone spreads at most one column a step: only the two just outside
         // the old range can have been reached.
-        let reached = |i: usize| (0..ny).any(|j| self.scratch[j * nxu + i] != 0.0);
+        let reached = |i: usize| (0..ny).any(|j| self.scratch[j * nx + i] != 0.0);
         let reached_lo = if reached(lo) { lo } else { active_lo };
         let reached_hi = if reached(hi) { hi } else { active_hi };
         self.active = Some((reached_lo, reached_hi));
         std::mem::swap(&mut self.values, &mut self.scratch);
     }
 
+    /// Cell `c`'s next level, from its own and its open neighbours' contents.
+    fn level_at(&self, c: usize, scale: f32) -> f32 {
+        let share = self.diffusion / 8.0;
+        let mask = self.open[c];
+        let mut inflow = 0.0;
+        for (k, (di, dj)) in NEIGHBOURS.iter().enumerate() {
+            if mask & (1 << k) != 0 {
+                // Open neighbours are always on the grid.
+                inflow += self.values
+                    [(c as isize + *dj as isize * self.nx as isize + *di as isize) as usize];
+            }
+        }
+        let kept = self.values[c] * (1.0 - share * mask.count_ones() as f32);
+        (kept + share * inflow) * scale
+    }
     /// The sum over all cells.
     pub fn total(&self) -> f64 {
         self.values.iter().map(|&v| v as f64).sum()
+    }
+}
+
+/// The next levels of a run of inner cells, given the rows below, at and above them,
+/// each one cell wider on either side. Every neighbour is summed: a closed one is a
+/// wall cell, which holds nothing, so it adds 0 as if skipped, and the same sum then
+/// serves every cell. Uses AVX2 where the CPU has it; the sums are done in the same
+/// order either way, so the field is the same to the bit.
+fn diffuse_row(rows: [&[f32]; 3], keep_own: &[f32], take: &[f32], scale: f32, out: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2.
+        return unsafe { diffuse_row_avx2(rows, keep_own, take, scale, out) };
+    }
+    diffuse_row_portable(rows, keep_own, take, scale, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn diffuse_row_avx2(
+    rows: [&[f32]; 3],
+    keep_own: &[f32],
+    take: &[f32],
+    scale: f32,
+    out: &mut [f32],
+) {
+    diffuse_row_portable(rows, keep_own, take, scale, out)
+}
+
+#[inline(always)]
+fn diffuse_row_portable(
+    [down, mid, up]: [&[f32]; 3],
+    keep_own: &[f32],
+    take: &[f32],
+    scale: f32,
+    out: &mut [f32],
+) {
+    let n = out.len();
+    // Equal lengths up front let the compiler drop the bounds checks and vectorise.
+    let (down, mid, up) = (&down[..n + 2], &mid[..n + 2], &up[..n + 2]);
+    let (keep_own, take) = (&keep_own[..n], &take[..n]);
+    for t in 0..n {
+        // In NEIGHBOURS order.
+        let around = [
+            mid[t + 2],
+            up[t + 2],
+            up[t + 1],
+            up[t],
+            mid[t],
+            down[t],
+            down[t + 1],
+            down[t + 2],
+        ];
+        let mut inflow = 0.0;
+        for x in around {
+            inflow += x;
+        }
+        out[t] = (mid[t + 1] * keep_own[t] + take[t] * inflow) * scale;
     }
 }
 
@@ -376,6 +452,46 @@ mod tests {
         );
         // It did spread: the dropped cell lost most of its content.
         assert!(g.sample(1.0, 0.5).centre < 100.0);
+    }
+
+    #[test]
+    fn the_row_wise_sum_gives_each_cell_what_its_open_neighbours_send() {
+        let s = Scenario::corridor();
+        let arena = Arena::new(&s);
+        // With no clearance, cells either side of a wall are floor, and are summed
+        // one by one.
+        for clearance in [s.wall_clearance(), 0.0] {
+            let mut g = PheromoneGrid::new(&s.pheromone, &arena, clearance);
+            assert_eq!(g.blocked.is_empty(), clearance > 0.0);
+            check_row_wise_sum(&mut g, &arena);
+        }
+    }
+
+    fn check_row_wise_sum(g: &mut PheromoneGrid, arena: &Arena) {
+        // Drops all along the corridor, against walls and the floor's edges, so that
+        // every column is active and every kind of cell is visited.
+        let mut x = 0.01;
+        while x < arena.length {
+            for y in [0.01, 0.3, 0.5, 0.99] {
+                g.add(x, y, (1000.0 * x * y) as f32 + 1.0);
+            }
+            x += 0.031;
+        }
+        for _ in 0..3 {
+            let expected: Vec<f32> = (0..g.values.len())
+                .map(|c| {
+                    if g.wall[c] {
+                        0.0
+                    } else {
+                        g.level_at(c, g.keep)
+                    }
+                })
+                .collect();
+            g.step();
+            for (c, (got, want)) in g.values().iter().zip(&expected).enumerate() {
+                assert_eq!(got.to_bits(), want.to_bits(), "cell {c}");
+            }
+        }
     }
 
     #[test]

@@ -29,6 +29,10 @@ const MAX_CONTACT_SWEEPS: usize = 32;
 /// Sweeps stop once no overlap is deeper than this, metres.
 const CONTACT_TOLERANCE: f64 = 1e-4;
 
+/// Up to this many discs, a ray gathers its candidates by looking at every disc
+/// rather than through the grid.
+const SCAN_ALL_UP_TO: usize = 64;
+
 /// What the flat engine takes from 3D: a crawling Snakebot's speed by length, and
 /// how long a chain is held at a low wall before it is over, by length and height.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -186,13 +190,16 @@ struct Disc {
     x: f64,
     y: f64,
     heading: f64,
+    /// `[cos, sin]` of `heading`, kept with it: they are wanted several times a step.
+    dir: [f64; 2],
     /// Commanded rim speeds (left, right), m/s.
     command: (f64, f64),
     /// Rim speeds the wheels have reached, following `command` with the
     /// calibrated lag, m/s.
     rim: (f64, f64),
-    /// Where the disc stood before the last step: `(x, y, heading)`.
-    before: (f64, f64, f64),
+    /// Where the disc stood before the last step: `(x, y, heading)`, and that
+    /// heading's `dir`.
+    before: (f64, f64, f64, [f64; 2]),
     /// Rim speeds as the encoders read them: the disc's actual motion in the last
     /// step, with the calibrated slip (a robot pushing against a wall reads 0, so
     /// its odometry does not run away).
@@ -277,9 +284,10 @@ impl Flat {
                     x,
                     y,
                     heading,
+                    dir: [heading.cos(), heading.sin()],
                     command: (0.0, 0.0),
                     rim: (0.0, 0.0),
-                    before: (x, y, heading),
+                    before: (x, y, heading, [heading.cos(), heading.sin()]),
                     measured: (0.0, 0.0),
                     forward: 0.0,
                     pitch: 0.0,
@@ -319,8 +327,7 @@ impl Flat {
     }
 
     fn dir(&self, i: usize) -> [f64; 2] {
-        let h = self.discs[i].heading;
-        [h.cos(), h.sin()]
+        self.discs[i].dir
     }
 
     /// The modules of the chain headed by `head`, head first.
@@ -351,13 +358,14 @@ impl Flat {
     /// Lays a chain's modules straight behind its first, one diameter apart.
     fn straighten(&mut self, chain: &[usize]) {
         let head = self.discs[chain[0]];
-        let [c, s] = [head.heading.cos(), head.heading.sin()];
+        let [c, s] = head.dir;
         for (k, &m) in chain.iter().enumerate().skip(1) {
             let back = k as f64 * 2.0 * self.radius;
             let d = &mut self.discs[m];
             d.x = head.x - back * c;
             d.y = head.y - back * s;
             d.heading = head.heading;
+            d.dir = head.dir;
         }
     }
 
@@ -407,6 +415,11 @@ impl Flat {
         let [c2, s2] = [heading.cos(), heading.sin()];
         let d = &mut self.discs[head];
         d.heading = crate::robot::wrap_angle(heading);
+        d.dir = if d.heading == heading {
+            [c2, s2]
+        } else {
+            [d.heading.cos(), d.heading.sin()]
+        };
         d.x = cx + off * c2 + v * self.dt * c2;
         d.y = cy + off * s2 + v * self.dt * s2;
         self.straighten(chain);
@@ -672,8 +685,8 @@ impl Grid {
 
     /// The bin of `(x, y)`, clamped to the grid.
     fn bin(&self, x: f64, y: f64) -> (usize, usize) {
-        let f =
-            |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        // Clamped at 0 first, so truncation floors.
+        let f = |v: f64, o: f64, n: usize| (((v - o) / self.cell).max(0.0) as usize).min(n - 1);
         (
             f(x, self.origin[0], self.size[0]),
             f(y, self.origin[1], self.size[1]),
@@ -758,7 +771,7 @@ impl Engine for Flat {
     fn step(&mut self) {
         let follow = self.wheel_follow;
         for d in &mut self.discs {
-            d.before = (d.x, d.y, d.heading);
+            d.before = (d.x, d.y, d.heading, d.dir);
             d.rim.0 += (d.command.0 - d.rim.0) * follow;
             d.rim.1 += (d.command.1 - d.rim.1) * follow;
         }
@@ -772,8 +785,8 @@ impl Engine for Flat {
         self.bodies = bodies;
         let half = self.track / 2.0;
         for d in &mut self.discs {
-            let (x, y, heading) = d.before;
-            let forward = ((d.x - x) * heading.cos() + (d.y - y) * heading.sin()) / self.dt;
+            let (x, y, heading, [c, s]) = d.before;
+            let forward = ((d.x - x) * c + (d.y - y) * s) / self.dt;
             let turn = crate::robot::wrap_angle(d.heading - heading) / self.dt;
             let encoder = forward * self.calibration.encoder_scale
                 + self.calibration.encoder_lead_s * (forward - d.forward) / self.dt;
@@ -821,14 +834,18 @@ impl Engine for Flat {
             })
             .map(|(_, wall)| wall)
             .collect();
-        let bins = (reach / self.grid.cell).ceil() as usize;
-        let discs: SmallVec<[usize; 16]> = (self.grid.near(d.x, d.y, bins))
-            .filter(|&j| j != i)
-            .filter(|&j| {
-                let (dx, dy) = (self.discs[j].x - d.x, self.discs[j].y - d.y);
-                dx * dx + dy * dy <= reach2
-            })
-            .collect();
+        let within = |&j: &usize| {
+            let (dx, dy) = (self.discs[j].x - d.x, self.discs[j].y - d.y);
+            j != i && dx * dx + dy * dy <= reach2
+        };
+        // The nearest hit does not depend on the order in which discs are tried, so
+        // a small swarm is simply scanned: cheaper than searching the grid's bins.
+        let discs: SmallVec<[usize; 16]> = if self.discs.len() <= SCAN_ALL_UP_TO {
+            (0..self.discs.len()).filter(within).collect()
+        } else {
+            let bins = (reach / self.grid.cell).ceil() as usize;
+            self.grid.near(d.x, d.y, bins).filter(within).collect()
+        };
         for (angle, slot) in self.ir_angles.iter().zip(out.iter_mut()) {
             let (s, c) = (d.heading + angle).sin_cos();
             let origin = (d.x + self.radius * c, d.y + self.radius * s);

@@ -153,6 +153,14 @@ pub fn ir_closeness(ir: &[Option<f64>], angles: &[f64], within: f64) -> (f64, f6
 /// Wraps an angle to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
-    let w = a.rem_euclid(t);
+    // What `rem_euclid` gives within one turn either side of 0, without its
+    // `fmod`, which is slow and almost never needed.
+    let w = if (0.0..t).contains(&a) {
+        a
+    } else if a < 0.0 && a > -t {
+        a + t
+    } else {
+        a.rem_euclid(t)
+    };
     if w > std::f64::consts::PI { w - t } else { w }
 }
