@@ -475,9 +475,13 @@ impl Flat {
     fn resolve_contacts(&mut self, bodies: &Bodies) {
         let body_of = &bodies.body_of;
         let r = self.radius;
+        // Pairs farther apart than this cannot touch; the margin lets rounding only
+        // send more pairs on to the exact test.
+        let apart2 = (2.0 * r * (1.0 + 1e-9)).powi(2);
         let mut grid = std::mem::take(&mut self.grid);
+        let mut deepest = 0.0_f64;
         for _ in 0..MAX_CONTACT_SWEEPS {
-            let mut deepest = 0.0_f64;
+            deepest = 0.0;
             grid.rebuild(&self.discs);
             for i in 0..self.discs.len() {
                 for j in grid.near(self.discs[i].x, self.discs[i].y, 1) {
@@ -487,6 +491,9 @@ impl Flat {
                     }
                     let dx = self.discs[j].x - self.discs[i].x;
                     let dy = self.discs[j].y - self.discs[i].y;
+                    if dx * dx + dy * dy > apart2 {
+                        continue;
+                    }
                     let d = dx.hypot(dy);
                     if d >= 2.0 * r {
                         continue;
@@ -522,7 +529,10 @@ impl Flat {
                 break;
             }
         }
-        grid.rebuild(&self.discs);
+        // A last sweep that found no overlap moved nothing: the grid is current.
+        if deepest > 0.0 {
+            grid.rebuild(&self.discs);
+        }
         self.grid = grid;
     }
 
