@@ -21,7 +21,10 @@ pub struct Metrics {
     /// checks only the points near it.
     grid: Vec<Option<usize>>,
     grid_nx: usize,
+    grid_ny: usize,
     spacing: f64,
+    /// Grid points either side of a robot's own that may lie within the radius.
+    reach: i64,
     cleared_x: Option<f64>,
     length: f64,
     width: f64,
@@ -70,12 +73,15 @@ impl Metrics {
         for (k, &(x, y)) in arena.checkpoints.iter().enumerate() {
             grid[cell(y) * grid_nx + cell(x)] = Some(k);
         }
+        let radius_sq = checkpoint_radius * checkpoint_radius;
         Self {
             checkpoints: arena.checkpoints.clone(),
-            radius_sq: checkpoint_radius * checkpoint_radius,
+            radius_sq,
             grid,
             grid_nx,
+            grid_ny,
             spacing,
+            reach: (radius_sq.sqrt() / spacing).ceil() as i64,
             cleared_x: arena.cleared_x,
             length: arena.length,
             width: arena.width,
@@ -185,14 +191,14 @@ impl Metrics {
                 self.cleared_in_chain += 1;
             }
         }
-        let reach = (self.radius_sq.sqrt() / self.spacing).ceil() as i64;
+        let reach = self.reach;
         // Truncation floors what is not negative, without a call to `floor`.
         let cell = |v: f64| {
             let f = v / self.spacing;
             if f >= 0.0 { f as i64 } else { f.floor() as i64 }
         };
         let (ci, cj) = (cell(x), cell(y));
-        let grid_ny = (self.grid.len() / self.grid_nx) as i64;
+        let grid_ny = self.grid_ny as i64;
         for j in (cj - reach).max(0)..=(cj + reach).min(grid_ny - 1) {
             for i in (ci - reach).max(0)..=(ci + reach).min(self.grid_nx as i64 - 1) {
                 let Some(k) = self.grid[j as usize * self.grid_nx + i as usize] else {

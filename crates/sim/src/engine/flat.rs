@@ -676,8 +676,9 @@ struct Grid {
     cell: f64,
     origin: [f64; 2],
     size: [usize; 2],
-    /// (bin, disc), in bin order.
-    sorted: Vec<(u32, u32)>,
+    /// `bin << 32 | disc` for every disc, sorted: in bin order, and by disc
+    /// within a bin.
+    sorted: Vec<u64>,
 }
 
 impl Grid {
@@ -707,7 +708,8 @@ impl Grid {
         self.sorted.clear();
         for (k, d) in discs.iter().enumerate() {
             let (i, j) = self.bin(d.x, d.y);
-            self.sorted.push(((j * self.size[0] + i) as u32, k as u32));
+            self.sorted
+                .push(((j * self.size[0] + i) as u64) << 32 | k as u64);
         }
         self.sorted.sort_unstable();
     }
@@ -719,10 +721,14 @@ impl Grid {
         let rows = j.saturating_sub(reach)..=(j + reach).min(ny - 1);
         let (c0, c1) = (i.saturating_sub(reach), (i + reach).min(nx - 1));
         rows.flat_map(move |row| {
-            let (lo, hi) = ((row * nx + c0) as u32, (row * nx + c1) as u32);
-            let a = self.sorted.partition_point(|&(b, _)| b < lo);
-            let z = self.sorted.partition_point(|&(b, _)| b <= hi);
-            self.sorted[a..z].iter().map(|&(_, k)| k as usize)
+            // Keys of the bins lo..=hi lie in [lo << 32, (hi + 1) << 32).
+            let (lo, end) = (
+                ((row * nx + c0) as u64) << 32,
+                ((row * nx + c1 + 1) as u64) << 32,
+            );
+            let a = self.sorted.partition_point(|&key| key < lo);
+            let z = self.sorted.partition_point(|&key| key < end);
+            self.sorted[a..z].iter().map(|&key| key as u32 as usize)
         })
     }
 }
