@@ -100,8 +100,9 @@ fn high_walls() -> (Scenario, Arena, f64, f64) {
 /// modules got through in 1 or 2 of 5 when measured: the walls stop long chains only.
 const STOPPED_LENGTHS: [usize; 3] = [9, 12, 15];
 
-#[test]
-fn snakebots_of_nine_or_more_driven_at_the_high_walls_never_get_a_module_past_them() {
+/// Drives chains of each of `lengths` at the high walls from five starts, and
+/// asserts that none gets a module past them or turns a dock beyond the bar.
+fn assert_the_high_walls_stop(lengths: &[usize]) {
     let (s, arena, west, east) = high_walls();
     // Head 30 cm short of the first wall: in line with its gap (the closest a chain
     // comes to threading it), angled into it, beside it, and angled toward the
@@ -113,7 +114,7 @@ fn snakebots_of_nine_or_more_driven_at_the_high_walls_never_get_a_module_past_th
         (west - 0.3, 0.5, 0.0),
         (west - 0.3, 0.6, 0.3),
     ];
-    for n in STOPPED_LENGTHS {
+    for &n in lengths {
         for start in starts {
             let c = crawl(&s, &arena, n, start, 150.0);
             assert!(
@@ -134,6 +135,21 @@ fn snakebots_of_nine_or_more_driven_at_the_high_walls_never_get_a_module_past_th
             );
         }
     }
+}
+
+#[test]
+fn snakebots_of_nine_or_more_driven_at_the_high_walls_never_get_a_module_past_them() {
+    assert_the_high_walls_stop(&STOPPED_LENGTHS);
+}
+
+/// The bar the corridor does not yet meet: shorter chains get through (6 modules
+/// from the first start, in line with the first gap). In the mission an evolved
+/// rule's 8-module Snakebots did, sliding along the second wall and into its gap
+/// from the corner where it starts. Run with `-- --ignored`.
+#[test]
+#[ignore = "known defect: chains of 6 to 8 modules get through the high walls' gaps (docs/reproducing.md, section 3)"]
+fn snakebots_of_six_to_eight_driven_at_the_high_walls_never_get_a_module_past_them() {
+    assert_the_high_walls_stop(&[6, 7, 8]);
 }
 
 #[test]
