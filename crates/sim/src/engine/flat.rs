@@ -280,20 +280,23 @@ impl Flat {
         let mut flat = Self {
             discs: starts
                 .iter()
-                .map(|&(x, y, heading)| Disc {
-                    x,
-                    y,
-                    heading,
-                    dir: [heading.cos(), heading.sin()],
-                    command: (0.0, 0.0),
-                    rim: (0.0, 0.0),
-                    before: (x, y, heading, [heading.cos(), heading.sin()]),
-                    measured: (0.0, 0.0),
-                    forward: 0.0,
-                    pitch: 0.0,
-                    front: None,
-                    rear: None,
-                    passing: None,
+                .map(|&(x, y, heading)| {
+                    let dir = [heading.cos(), heading.sin()];
+                    Disc {
+                        x,
+                        y,
+                        heading,
+                        dir,
+                        command: (0.0, 0.0),
+                        rim: (0.0, 0.0),
+                        before: (x, y, heading, dir),
+                        measured: (0.0, 0.0),
+                        forward: 0.0,
+                        pitch: 0.0,
+                        front: None,
+                        rear: None,
+                        passing: None,
+                    }
                 })
                 .collect(),
             walls: arena.walls.clone(),
