@@ -183,15 +183,18 @@ mod tests {
     #[test]
     fn corridor_has_the_papers_checkpoint_grid_and_gapped_high_walls() {
         let arena = Arena::new(&Scenario::corridor());
-        assert_eq!(arena.checkpoints.len(), 96 * 4);
+        // The third high wall (x 7.10 to 7.20) covers one column of checkpoints
+        // but the one in its gap.
+        assert_eq!(arena.checkpoints.len(), 96 * 4 - 3);
         let high: Vec<_> = arena
             .obstacles()
             .iter()
             .filter(|w| w.kind == BoxKind::High)
             .collect();
-        assert_eq!(high.len(), 2, "each high wall is one box beside its gap");
-        assert!(high[0].y_min > 0.1 && high[1].y_max < 0.9);
-        assert!(arena.cleared_x.unwrap() > high[1].x_min);
+        assert_eq!(high.len(), 3, "each high wall is one box beside its gap");
+        // The gaps alternate: south, north, south.
+        assert!(high[0].y_min > 0.1 && high[1].y_max < 0.9 && high[2].y_min > 0.1);
+        assert!(arena.cleared_x.unwrap() > high[2].x_min);
     }
 
     #[test]

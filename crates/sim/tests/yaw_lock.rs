@@ -1,6 +1,6 @@
 //! The Snakebot's locked yaw (§3.2) in physics: a crawling chain stays straight
-//! against walls, so it cannot make the S-bend between the high walls' offset
-//! gaps, which only single robots pass (§5).
+//! against walls, so it cannot make the two S-bends through the high walls'
+//! offset gaps, which only single robots pass (§5).
 
 mod common;
 
@@ -96,9 +96,12 @@ fn high_walls() -> (Scenario, Arena, f64, f64) {
     (s, arena, west, east)
 }
 
-/// Chain lengths driven at the high walls. From the same starts, chains of 6 to 8
-/// modules got through in 1 or 2 of 5 when measured: the walls stop long chains only.
-const STOPPED_LENGTHS: [usize; 3] = [9, 12, 15];
+/// Chain lengths driven at the high walls. With two walls, chains of 5 to 8
+/// modules swung round in the channel between them and left by the second gap
+/// (7 of 168 starts); the third wall's second bend stopped every one. Five
+/// modules are stopped too, but one met the first wall at 0.3 rad and turned a
+/// dock 7.9 degrees, the oblique case of the ignored test below.
+const STOPPED_LENGTHS: [usize; 4] = [6, 8, 9, 15];
 
 /// Drives chains of each of `lengths` at the high walls from five starts, and
 /// asserts that none gets a module past them or turns a dock beyond the bar.
@@ -138,18 +141,42 @@ fn assert_the_high_walls_stop(lengths: &[usize]) {
 }
 
 #[test]
-fn snakebots_of_nine_or_more_driven_at_the_high_walls_never_get_a_module_past_them() {
+fn snakebots_driven_at_the_high_walls_never_get_a_module_past_them() {
     assert_the_high_walls_stop(&STOPPED_LENGTHS);
 }
 
-/// The bar the corridor does not yet meet: shorter chains get through (6 modules
-/// from the first start, in line with the first gap). In the mission an evolved
-/// rule's 8-module Snakebots did, sliding along the second wall and into its gap
-/// from the corner where it starts. Run with `-- --ignored`.
+/// The wider study behind the third high wall (docs/hormone.md): chains of 2 to
+/// 9 modules from 6 heights round the first gap at 4 headings each, leaving out
+/// starts whose tail would be off the floor (168 in all), 200 s apiece. With two
+/// walls, 7 of the 168 got through. About 2.5 minutes in release: run with
+/// `-- --ignored`.
 #[test]
-#[ignore = "known defect: chains of 6 to 8 modules get through the high walls' gaps (docs/reproducing.md, section 3)"]
-fn snakebots_of_six_to_eight_driven_at_the_high_walls_never_get_a_module_past_them() {
-    assert_the_high_walls_stop(&[6, 7, 8]);
+#[ignore = "slow: 168 crawls of 200 s"]
+fn no_chain_of_two_to_nine_modules_gets_past_the_high_walls_from_168_starts() {
+    let (s, arena, west, east) = high_walls();
+    let [y0, y1] = s.arena.walls[0].gaps[0];
+    let centre = (y0 + y1) / 2.0;
+    let (mut tried, mut through) = (0, Vec::new());
+    for n in 2..=9 {
+        for dy in [-0.05, 0.0, 0.1, 0.2, 0.3, 0.45] {
+            for heading in [-0.3_f64, -0.1, 0.1, 0.3] {
+                let y = centre + dy;
+                let tail_y = y - (n - 1) as f64 * s.robot.diameter * heading.sin();
+                if !(0.045..=0.955).contains(&tail_y) {
+                    continue;
+                }
+                tried += 1;
+                if crawl(&s, &arena, n, (west - 0.3, y, heading), 200.0).max_x >= east {
+                    through.push((n, y, heading));
+                }
+            }
+        }
+    }
+    assert_eq!(tried, 168);
+    assert!(
+        through.is_empty(),
+        "chains (modules, y, heading) that got past the high walls: {through:?}"
+    );
 }
 
 #[test]
