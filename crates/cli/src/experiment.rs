@@ -39,6 +39,12 @@ pub struct EvolveRunsArgs {
     /// A best genome is robust when it clears on at least this share of the re-runs.
     #[arg(long, default_value_t = 0.5)]
     robust_share: f64,
+    /// The engine the best genomes and Algorithm 1 are re-run on; default: the
+    /// one they evolved on. `--engine flat --rerun-engine 3d` evolves on the fast
+    /// engine and confirms in full physics; a finished experiment is re-run
+    /// without evolving again.
+    #[arg(long)]
+    rerun_engine: Option<EngineKind>,
     /// Trials at once (0: one per core); results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -320,9 +326,11 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
             .collect::<Result<Vec<_>>>()?,
     };
     // Re-run every best and Algorithm 1 on the same fresh seeds.
-    let scenario = Arc::new(snakeswarm_sim::Scenario::from_file(
-        &runs[0].2.join("scenario.toml"),
-    )?);
+    let mut scenario = snakeswarm_sim::Scenario::from_file(&runs[0].2.join("scenario.toml"))?;
+    if let Some(engine) = a.rerun_engine {
+        scenario.engine = engine;
+    }
+    let scenario = Arc::new(scenario);
     let fresh: Vec<u64> = (0..a.rerun_seeds).map(|s| 1_000_000 + s).collect();
     let mut rules: Vec<Rule> = Vec::new();
     for (_, _, dir, _, _) in &runs {
@@ -370,7 +378,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
             "{}",
             serde_json::json!({
                 "runs": evolved.len(), "runs_cleared": runs_cleared, "robust": robust,
-                "rerun_seeds": per, "evolved": evolved,
+                "rerun_seeds": per, "rerun_engine": scenario.engine, "evolved": evolved,
                 "algorithm1": { "seeds_cleared": alg.seeds_cleared,
                                 "median_fitness": alg.median_fitness,
                                 "median_first_cleared_s": alg.median_first_cleared_s },
@@ -380,8 +388,9 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
     }
     let opt = |v: Option<f64>| v.map_or(String::from("-"), |v| format!("{v:.0}"));
     println!(
-        "{} evolutions; best genomes re-run on {per} fresh seeds:",
-        evolved.len()
+        "{} evolutions; best genomes re-run on {per} fresh seeds, {} engine:",
+        evolved.len(),
+        scenario.engine.name()
     );
     println!(
         "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16}",

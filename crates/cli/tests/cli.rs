@@ -384,8 +384,8 @@ fn test_sized_evolution_is_the_same_on_one_thread_and_on_two_killed_and_resumed(
 #[test]
 fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
     let dir = temp_dir("experiment");
-    let experiment = |threads: &str, runs: &str| {
-        let o = snakeswarm(&[
+    let experiment_on = |threads: &str, runs: &str, more: &[&str]| {
+        let mut args = vec![
             "experiment",
             "evolve",
             "--out",
@@ -405,10 +405,13 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
             "--threads",
             threads,
             "--json",
-        ]);
+        ];
+        args.extend_from_slice(more);
+        let o = snakeswarm(&args);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
     };
+    let experiment = |threads: &str, runs: &str| experiment_on(threads, runs, &[]);
     // One run first, as if the experiment had been stopped after it; the second
     // call finishes the other run and must report what one call would have.
     experiment("1", "1");
@@ -422,6 +425,21 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
     for r in evolved {
         let fitness = r["best_fitness"].as_f64().unwrap();
         assert!(fitness > 0.0, "explored nothing: {r}");
+    }
+    // The finished runs confirmed on the other engine: the same evolutions.
+    let confirmed = experiment_on("2", "2", &["--rerun-engine", "flat"]);
+    assert_eq!(
+        (
+            report["rerun_engine"].as_str(),
+            confirmed["rerun_engine"].as_str()
+        ),
+        (Some("3d"), Some("flat"))
+    );
+    for (a, b) in evolved.iter().zip(confirmed["evolved"].as_array().unwrap()) {
+        assert_eq!(
+            (&a["seed"], &a["best_fitness"]),
+            (&b["seed"], &b["best_fitness"])
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(
