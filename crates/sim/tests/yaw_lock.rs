@@ -103,9 +103,8 @@ fn high_walls() -> (Scenario, Arena, f64, f64) {
 /// dock 7.9 degrees, the oblique case of the ignored test below.
 const STOPPED_LENGTHS: [usize; 4] = [6, 8, 9, 15];
 
-/// Drives chains of each of `lengths` at the high walls from five starts, and
-/// asserts that none gets a module past them or turns a dock beyond the bar.
-fn assert_the_high_walls_stop(lengths: &[usize]) {
+#[test]
+fn snakebots_driven_at_the_high_walls_never_get_a_module_past_them() {
     let (s, arena, west, east) = high_walls();
     // Head 30 cm short of the first wall: in line with its gap (the closest a chain
     // comes to threading it), angled into it, beside it, and angled toward the
@@ -117,7 +116,7 @@ fn assert_the_high_walls_stop(lengths: &[usize]) {
         (west - 0.3, 0.5, 0.0),
         (west - 0.3, 0.6, 0.3),
     ];
-    for &n in lengths {
+    for n in STOPPED_LENGTHS {
         for start in starts {
             let c = crawl(&s, &arena, n, start, 150.0);
             assert!(
@@ -140,11 +139,6 @@ fn assert_the_high_walls_stop(lengths: &[usize]) {
     }
 }
 
-#[test]
-fn snakebots_driven_at_the_high_walls_never_get_a_module_past_them() {
-    assert_the_high_walls_stop(&STOPPED_LENGTHS);
-}
-
 /// The wider study behind the third high wall (docs/hormone.md): chains of 2 to
 /// 9 modules from 6 heights round the first gap at 4 headings each, leaving out
 /// starts whose tail would be off the floor (168 in all), 200 s apiece. With two
@@ -162,7 +156,9 @@ fn no_chain_of_two_to_nine_modules_gets_past_the_high_walls_from_168_starts() {
             for heading in [-0.3_f64, -0.1, 0.1, 0.3] {
                 let y = centre + dy;
                 let tail_y = y - (n - 1) as f64 * s.robot.diameter * heading.sin();
-                if !(0.045..=0.955).contains(&tail_y) {
+                // The tail's centre at least a radius and a centimetre off the side walls.
+                let margin = s.robot.diameter / 2.0 + 0.01;
+                if !(margin..=s.arena.width - margin).contains(&tail_y) {
                     continue;
                 }
                 tried += 1;
