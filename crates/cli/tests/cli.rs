@@ -117,9 +117,9 @@ fn bad_input_is_refused_with_a_clear_message_and_a_failing_exit() {
     let text = snakeswarm(&["scenario", "show"]).stdout;
     let text = String::from_utf8(text)
         .unwrap()
-        .replacen("substeps = 1", "substeps = 0", 1);
+        .replacen("substeps = 2", "substeps = 0", 1);
     let unknown_table = dir.join("unknown_table.toml");
-    let with_table = text.replacen("substeps = 0", "substeps = 1", 1).replacen(
+    let with_table = text.replacen("substeps = 0", "substeps = 2", 1).replacen(
         "engine = \"3d\"",
         "engine = \"3d\"\nflat_calibration = \"nope.toml\"",
         1,

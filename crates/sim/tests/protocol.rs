@@ -559,3 +559,79 @@ fn a_docker_reaches_a_waiting_robot_beside_a_wall() {
         eprintln!("docker from {docker:?}: docked at {:.1} s", h.time());
     }
 }
+
+#[test]
+fn a_waiting_robot_whose_docker_lets_go_asks_again() {
+    let mut h = Harness::new(&[(1.6, 0.7, 0.0), (1.3, 0.8, 0.0), (0.7, 0.4, 0.5)], 0, 2);
+    let caught = h.run_until(60.0, |h| h.brains[0].docking().phase() == Phase::Passive);
+    assert!(caught, "the closer replier never docked");
+    assert_eq!(h.bots[1].front, Some(0));
+    // The docker lets go before it is welcomed, and is gone (it might have been
+    // caught by the wrong chain, or given up on by its own waiting robot).
+    h.bots[1].front_on = false;
+    h.bots[1].muted = true;
+    h.bots[1].pos = [2.9, 1.4];
+    assert!(
+        h.run_until(240.0, Harness::all_moving),
+        "the head stayed {:?} after its docker left",
+        h.brains[0].docking().phase()
+    );
+    assert_chain(&h, &[0, 2]);
+}
+
+#[test]
+fn a_docker_given_up_on_does_not_answer_that_chain_again_for_a_while() {
+    let scenario = Scenario::corridor();
+    let timeout = scenario.docking.dock_timeout;
+    let mut d = Docking::new(DockingParams::from_scenario(&scenario), 5);
+    d.make_available();
+    let heard = |from, addressed, message| Received {
+        from,
+        addressed,
+        message,
+        strength_dbm: -40.0,
+    };
+    // Answers `inbox` at `time`, and says whether it replied to chain `chain`.
+    let mut replies = |time: f64, inbox: &[Received], chain| {
+        let p = Perception {
+            me: 5,
+            time,
+            ir: &[None; 4],
+            heading: 0.0,
+            pheromone: Sample::default(),
+            odometry: [0.0; 2],
+            front_docked: false,
+            rear_docked: false,
+            inbox,
+        };
+        let mut a = Actuation::default();
+        d.step(&p, &mut a);
+        let replied = a
+            .messages
+            .iter()
+            .any(|m| m.message == Message::DockReply { chain });
+        (replied, d.phase())
+    };
+    let guide = heard(
+        0,
+        true,
+        Message::Guide {
+            chain: 0,
+            heading: 0.0,
+        },
+    );
+    assert_eq!(replies(0.0, &[guide], 0), (true, Phase::Approaching));
+    let release = heard(0, true, Message::Release { chain: 0 });
+    assert_eq!(replies(30.0, &[release], 0).1, Phase::Available);
+    // The chain's next tail asks; another chain asks too.
+    let request = |from, chain| heard(from, false, Message::DockRequest { chain, size: 2 });
+    assert_eq!(
+        replies(40.0, &[request(3, 0)], 0),
+        (false, Phase::Available)
+    );
+    assert_eq!(replies(41.0, &[request(8, 8)], 8), (true, Phase::Answered));
+    // Chain 8 never guides it, so it forgets that answer and is free again.
+    assert_eq!(replies(46.0, &[], 8).1, Phase::Available);
+    let later = 30.0 + timeout + 1.0;
+    assert_eq!(replies(later, &[request(3, 0)], 0), (true, Phase::Answered));
+}

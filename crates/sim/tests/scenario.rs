@@ -49,7 +49,7 @@ fn impossible_values_name_their_key_path() {
             "do not fit",
         ),
         (
-            ("substeps = 1", "substeps = 0"),
+            ("substeps = 2", "substeps = 0"),
             "physics.substeps",
             "at least 1",
         ),
@@ -65,7 +65,7 @@ fn impossible_values_name_their_key_path() {
         ),
         (("loss = 0.0", "loss = 1.5"), "radio.loss", "at most 1"),
         (
-            ("odometry_scale = 1.0082", "odometry_scale = 0.0"),
+            ("odometry_scale = 1.0061", "odometry_scale = 0.0"),
             "robot.odometry_scale",
             "between 0.5 and 2",
         ),

@@ -98,10 +98,10 @@ fn high_walls() -> (Scenario, Arena, f64, f64) {
 
 /// Chain lengths driven at the high walls. With two walls, chains of 5 to 8
 /// modules swung round in the channel between them and left by the second gap
-/// (7 of 168 starts); the third wall's second bend stopped every one. Five
-/// modules are stopped too, but one met the first wall at 0.3 rad and turned a
-/// dock 7.9 degrees, the oblique case of the ignored test below.
-const STOPPED_LENGTHS: [usize; 4] = [6, 8, 9, 15];
+/// (7 of 168 starts); the third wall's second bend stopped every one. With one
+/// 32 ms physics step a control step, a 5-module chain meeting the first wall at
+/// 0.3 rad turned a dock 7.9 degrees; with two 16 ms steps it keeps within the bar.
+const STOPPED_LENGTHS: [usize; 5] = [5, 6, 8, 9, 15];
 
 #[test]
 fn snakebots_driven_at_the_high_walls_never_get_a_module_past_them() {
@@ -206,15 +206,24 @@ fn the_yaw_between_docked_modules_stays_under_five_degrees_while_the_gait_runs_i
     }
 }
 
-/// The bar the yaw lock does not yet meet: chains meeting a low wall obliquely.
-/// Measured: at 0.3 to 1.2 rad off square, docks of 6 to 15 modules turn 12 to 25
-/// degrees and chains roll over. Run with `-- --ignored`.
+/// Chains meeting a low wall obliquely, the case that broke the lock when a chain
+/// took one 32 ms physics step per control step (5 to 7 degrees; docs/hormone.md).
+/// Each chain starts whole on the floor, centred across it: an earlier version of
+/// this test began some chains through the side wall, and blamed the lock for the
+/// blow-up.
 #[test]
-#[ignore = "known defect: the lock gives 12-25 degrees when a chain meets a low wall obliquely (docs/hormone.md)"]
 fn the_yaw_stays_under_five_degrees_when_a_chain_meets_a_low_wall_obliquely() {
     let (s, arena) = common::floor(2.5, 1.0, vec![common::low_wall(1.5, 0.04)]);
+    let d = s.robot.diameter;
     for n in [7, 9, 15] {
-        for (heading, y) in [(0.3, 0.4), (-0.5, 0.6), (0.8, 0.3)] {
+        for heading in [0.3, -0.5, 0.8] {
+            let half_span = (n - 1) as f64 / 2.0 * d * f64::sin(heading);
+            let y = s.arena.width / 2.0 + half_span;
+            let tail_y = y - 2.0 * half_span;
+            assert!(
+                [y, tail_y].iter().all(|&v| v > d && v < s.arena.width - d),
+                "{n} modules at {heading} rad would start in a side wall"
+            );
             let c = crawl(&s, &arena, n, (1.3, y, heading), 90.0);
             assert!(
                 c.max_yaw_deg <= MAX_YAW_DEG,

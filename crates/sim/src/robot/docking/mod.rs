@@ -184,6 +184,11 @@ pub struct Docking {
     /// Dockers this robot gave up on, and until when it ignores their answers:
     /// "looks for a *different* robot" (§3.3).
     shunned: Vec<(RobotId, f64)>,
+    /// The other half of the same rule: chains whose waiting robot gave up on this
+    /// one as their docker, and until when it does not answer them. Without it a
+    /// robot wedged beside a chain was the closest replier to each new tail and
+    /// cost every one of them the whole `dock_timeout`.
+    given_up_by: Vec<(RobotId, f64)>,
     /// Dockers given up on in a row since the last dock: as many as
     /// `request_attempts` count as nobody being able to dock (the rear may be
     /// against a wall), and end the requests.
@@ -269,6 +274,7 @@ impl Docking {
             requests: BTreeMap::new(),
             next_chain_broadcast: 0.0,
             shunned: Vec::new(),
+            given_up_by: Vec::new(),
             failed_dockers: 0,
             front_released: false,
             outbox: Vec::new(),
@@ -544,7 +550,11 @@ impl Docking {
             }
         }
         if !p.rear_docked {
-            welcoming = None;
+            // The module behind is gone: a docker that gave up after its catch, or
+            // a tail that left. This one is the tail again and asks for dockers;
+            // staying passive left the chain waiting for the rest of the trial.
+            self.chain_size = self.module_id.unwrap_or(0) + 1;
+            return (Role::Waiting(self.request(p.time)), None);
         }
         if let Some(w) = &mut welcoming
             && p.time >= w.next
