@@ -35,9 +35,9 @@ fn assert_sound(trials: &[Outcome], heads: usize) {
     for o in trials {
         assert_sound_trial(o, heads);
     }
-    // A moving Snakebot rolls a module over in one trial in fifty to ninety (1 of the
-    // 90 in docs/hormone.md's table, 4 of 200 with 3 heads in docs/checks.md's soak),
-    // an open fidelity question; two in five would mean something got worse.
+    // A moving Snakebot rolls a module over in about one trial in sixty (3 of the 180
+    // in docs/hormone.md's table, 1 of 100 with 1 head on seeds 101 to 200), an open
+    // fidelity question; two in five would mean something got worse.
     let toppled: Vec<u64> = trials
         .iter()
         .filter(|o| o.modules_toppled > 0)
