@@ -232,6 +232,22 @@ impl Harness {
     }
 }
 
+/// What robot `me` perceives at `time` standing still, facing east, undocked and
+/// seeing nothing, with `inbox` heard.
+fn standing(me: usize, time: f64, inbox: &[Received]) -> Perception<'_> {
+    Perception {
+        me,
+        time,
+        ir: &[None; 4],
+        heading: 0.0,
+        pheromone: Sample::default(),
+        odometry: [0.0; 2],
+        front_docked: false,
+        rear_docked: false,
+        inbox,
+    }
+}
+
 fn offset(b: &Bot, along: f64) -> [f64; 2] {
     [
         b.pos[0] + along * b.heading.cos(),
@@ -377,15 +393,8 @@ fn a_lone_initiator_gives_up_and_returns_to_the_swarm() {
     let patience = d_spec.lead_out + d_spec.reply_window * d_spec.request_attempts as f64 + 10.0;
     for k in 0..(patience / dt) as usize {
         let p = Perception {
-            me: 4,
-            time: k as f64 * dt,
-            ir: &[None; 4],
             heading,
-            pheromone: Sample::default(),
-            odometry: [0.0; 2],
-            front_docked: false,
-            rear_docked: false,
-            inbox: &[],
+            ..standing(4, k as f64 * dt, &[])
         };
         let mut a = Actuation::default();
         let event = d.step(&p, &mut a);
@@ -424,15 +433,8 @@ fn a_module_that_leaves_tells_its_head_which_shrinks_its_size() {
     d.leave();
     let mut a = Actuation::default();
     let p = Perception {
-        me: tail,
-        time: h.time(),
-        ir: &[None; 4],
-        heading: 0.0,
-        pheromone: Sample::default(),
-        odometry: [0.0; 2],
         front_docked: true,
-        rear_docked: false,
-        inbox: &[],
+        ..standing(tail, h.time(), &[])
     };
     d.step(&p, &mut a);
     assert!(!a.front_connector, "leaving releases the front connector");
@@ -593,19 +595,8 @@ fn a_docker_given_up_on_does_not_answer_that_chain_again_for_a_while() {
     };
     // Answers `inbox` at `time`, and says whether it replied to chain `chain`.
     let mut replies = |time: f64, inbox: &[Received], chain| {
-        let p = Perception {
-            me: 5,
-            time,
-            ir: &[None; 4],
-            heading: 0.0,
-            pheromone: Sample::default(),
-            odometry: [0.0; 2],
-            front_docked: false,
-            rear_docked: false,
-            inbox,
-        };
         let mut a = Actuation::default();
-        d.step(&p, &mut a);
+        d.step(&standing(5, time, inbox), &mut a);
         let replied = a
             .messages
             .iter()

@@ -10,10 +10,13 @@ impl Docking {
         if let Some((waiter, chain, heading)) = guide_in(p.inbox, None) {
             return self.engage(p, waiter, chain, heading);
         }
-        self.given_up_by.retain(|g| g.1 > p.time);
         let request = p.inbox.iter().find_map(|r| match r.message {
             Message::DockRequest { chain, .. }
-                if !r.addressed && !self.given_up_by.iter().any(|g| g.0 == chain) =>
+                if !r.addressed
+                    && !self
+                        .given_up_by
+                        .iter()
+                        .any(|g| g.0 == chain && g.1 > p.time) =>
             {
                 Some((r.from, chain))
             }
@@ -112,6 +115,7 @@ impl Docking {
             match r.message {
                 Message::Guide { heading, .. } => ap.heading = heading,
                 Message::Release { .. } if r.addressed => {
+                    self.given_up_by.retain(|g| g.1 > p.time);
                     let until = p.time + self.params.spec.dock_timeout;
                     self.given_up_by.push((chain, until));
                     return (Role::Available, Some(DockingEvent::Disengaged { chain }));
