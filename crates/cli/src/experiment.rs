@@ -95,7 +95,8 @@ pub struct HeadsArgs {
     /// Trials at once (0: one per core); results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
-    /// Print one JSON object with a `rows` list.
+    /// Print one JSON object with a `rows` list; each row carries its figures and,
+    /// in `trials`, every seed's summary, for statistics of one's own.
     #[arg(long)]
     json: bool,
     /// Write one replay per trial into DIR, to watch with `snakeswarm view`.
@@ -103,12 +104,13 @@ pub struct HeadsArgs {
     record_dir: Option<PathBuf>,
 }
 
-/// One NHEADMODULES value's figures over its seeds.
+/// One NHEADMODULES value's figures over its seeds, and the trials they come from.
 #[derive(Serialize)]
-struct Row {
+struct Row<'a> {
     heads: usize,
     #[serde(flatten)]
     figures: SeedFigures,
+    trials: &'a [Outcome],
 }
 
 /// The mission's figures over a set of seeds: what each row of `experiment heads`
@@ -473,6 +475,7 @@ fn heads(a: HeadsArgs) -> Result<()> {
         .map(|(&heads, o)| Row {
             heads,
             figures: SeedFigures::of(o),
+            trials: o,
         })
         .collect();
     if a.json {

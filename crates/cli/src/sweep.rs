@@ -39,7 +39,8 @@ pub struct SweepArgs {
     /// Trials at once (0: one per core); results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
-    /// Print one JSON object with a `rows` list.
+    /// Print one JSON object with a `rows` list; each row carries its figures and,
+    /// in `trials`, every seed's summary.
     #[arg(long, conflicts_with = "csv")]
     json: bool,
     /// Also write the rows to FILE as CSV.
@@ -47,14 +48,15 @@ pub struct SweepArgs {
     csv: Option<PathBuf>,
 }
 
-/// One point of the grid and its figures.
+/// One point of the grid, its figures and the trials they come from.
 #[derive(Serialize)]
-struct Row {
+struct Row<'a> {
     /// The overridden keys and their values, in `--set` order.
     #[serde(serialize_with = "as_map")]
     set: Vec<(String, String)>,
     #[serde(flatten)]
     figures: SeedFigures,
+    trials: &'a [Outcome],
 }
 
 fn as_map<S: serde::Serializer>(set: &[(String, String)], s: S) -> Result<S::Ok, S::Error> {
@@ -134,6 +136,7 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
         .map(|(set, o)| Row {
             set,
             figures: SeedFigures::of(o),
+            trials: o,
         })
         .collect();
     if let Some(path) = &a.csv {

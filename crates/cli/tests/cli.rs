@@ -487,6 +487,12 @@ fn experiment_heads_runs_the_seeds_from_first_seed_and_reports_the_fidelity_figu
     };
     let expected = (fitness("7") + fitness("8")) / 2.0;
     assert_eq!(row["median_fitness"].as_f64().unwrap(), expected);
+    // And each trial's summary is listed, in seed order.
+    for (k, seed) in ["7", "8"].iter().enumerate() {
+        let trial = &row["trials"][k];
+        assert_eq!(trial["seed"].to_string(), *seed);
+        assert_eq!(trial["fitness"].as_f64(), Some(fitness(seed)));
+    }
     // One replay per trial, each holding its trial's outcome.
     for seed in [7, 8] {
         let path = replays.join(format!("heads-1-seed-{seed}.ssr"));

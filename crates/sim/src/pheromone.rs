@@ -60,6 +60,14 @@ pub struct PheromoneGrid {
     /// Per cell, the share it takes from each neighbour: `diffusion / 8`, or 0 in a
     /// wall cell, which takes nothing.
     take: Vec<f32>,
+    /// Per cell, bit k set when neighbour k is on the grid and not a wall cell: the
+    /// neighbours a robot senses, and those it may be moved to off a wall cell.
+    floor_around: Vec<u8>,
+    /// Index offset of neighbour k, in [`NEIGHBOURS`] order.
+    step_to: [isize; 8],
+    /// Floor cells on the grid's border, whose neighbours off the grid keep them
+    /// out of the row-wise sum.
+    border: Vec<usize>,
     /// Floor cells with a closed neighbour that is not a wall cell (a wall passes
     /// between their centres). The row-wise sum relies on closed neighbours holding
     /// nothing, so these are summed neighbour by neighbour.
@@ -127,6 +135,27 @@ impl PheromoneGrid {
                 }
             }
         }
+        let floor_around = (0..nx * ny)
+            .map(|c| {
+                let (i, j) = ((c % nx) as i64, (c / nx) as i64);
+                NEIGHBOURS
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, (di, dj))| {
+                        let (ni, nj) = (i + *di as i64, j + *dj as i64);
+                        let in_grid = ni >= 0 && nj >= 0 && ni < nx as i64 && nj < ny as i64;
+                        in_grid && !wall[nj as usize * nx + ni as usize]
+                    })
+                    .fold(0u8, |m, (k, _)| m | 1 << k)
+            })
+            .collect();
+        let border = (0..nx * ny)
+            .filter(|&c| {
+                let (i, j) = (c % nx, c / nx);
+                !wall[c] && (i == 0 || j == 0 || i + 1 == nx || j + 1 == ny)
+            })
+            .collect();
+        let step_to = NEIGHBOURS.map(|(di, dj)| dj as isize * nx as isize + di as isize);
         let share = spec.diffusion as f32 / 8.0;
         let keep_own = open
             .iter()
@@ -156,6 +185,9 @@ impl PheromoneGrid {
             open,
             keep_own,
             take,
+            floor_around,
+            step_to,
+            border,
             blocked,
             active: None,
         }
@@ -190,29 +222,25 @@ impl PheromoneGrid {
         if !self.wall[c] {
             return Some(c);
         }
-        let dist = |n: usize| {
-            let (ci, cj) = ((n % self.nx) as f64 + 0.5, (n / self.nx) as f64 + 0.5);
+        let dist = |k: usize| {
+            let (di, dj) = NEIGHBOURS[k];
+            let ci = (i as i64 + di as i64) as f64 + 0.5;
+            let cj = (j as i64 + dj as i64) as f64 + 0.5;
             (ci * self.cell - x).powi(2) + (cj * self.cell - y).powi(2)
         };
-        self.neighbours(i, j)
-            .filter(|&(_, n)| !self.wall[n])
+        self.floor_neighbours(c)
+            .map(|(k, n)| (dist(k), n))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, n)| n)
-            .min_by(|&a, &b| dist(a).total_cmp(&dist(b)))
     }
 
-    /// The in-grid neighbours of cell (i, j) as (direction index, cell index).
-    fn neighbours(&self, i: usize, j: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
-        NEIGHBOURS
-            .iter()
-            .enumerate()
-            .filter_map(move |(k, (di, dj))| {
-                let (ni, nj) = (i as i64 + *di as i64, j as i64 + *dj as i64);
-                if ni >= 0 && nj >= 0 && (ni as usize) < self.nx && (nj as usize) < self.ny {
-                    Some((k, nj as usize * self.nx + ni as usize))
-                } else {
-                    None
-                }
-            })
+    /// Cell `c`'s neighbours on the floor (on the grid, not walls) as (direction
+    /// index, cell index), in [`NEIGHBOURS`] order.
+    fn floor_neighbours(&self, c: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let mask = self.floor_around[c];
+        (0..8)
+            .filter(move |k| mask & (1 << k) != 0)
+            .map(move |k| (k, c.wrapping_add_signed(self.step_to[k])))
     }
 
     /// The cell under the point, if it is on the floor.
@@ -251,10 +279,8 @@ impl PheromoneGrid {
             centre: self.values[c],
             neighbours: [None; 8],
         };
-        for (k, n) in self.neighbours(c % self.nx, c / self.nx) {
-            if !self.wall[n] {
-                s.neighbours[k] = Some(self.values[n]);
-            }
+        for (k, n) in self.floor_neighbours(c) {
+            s.neighbours[k] = Some(self.values[n]);
         }
         s
     }
@@ -288,24 +314,12 @@ impl PheromoneGrid {
         };
         let (nx, ny) = (self.nx, self.ny);
         let (lo, hi) = (active_lo.saturating_sub(1), (active_hi + 1).min(nx - 1));
-        // Cells off the floor's edge rows and columns sum their neighbours row-wise;
-        // those on the edges, with neighbours off the grid, one by one. Wall cells
-        // hold nothing in either buffer, so they are left alone.
+        // Cells off the grid's border rows and columns sum their neighbours
+        // row-wise; floor cells on the border, with neighbours off the grid, one by
+        // one. Wall cells hold nothing in either buffer, so they are left alone.
         let (a, b) = (lo.max(1), hi.min(nx - 2));
-        for j in 0..ny {
-            let row = j * nx;
-            let inner = j > 0 && j + 1 < ny && a <= b;
-            let edge = if inner {
-                [lo..a, b + 1..hi + 1]
-            } else {
-                [lo..hi + 1, 0..0]
-            };
-            for c in edge.into_iter().flatten().map(|i| row + i) {
-                if !self.wall[c] {
-                    self.scratch[c] = self.level_at(c, scale);
-                }
-            }
-            if inner {
+        if a <= b {
+            for row in (1..ny - 1).map(|j| j * nx) {
                 let window = |r: usize| &self.values[r + a - 1..=r + b + 1];
                 diffuse_row(
                     [window(row - nx), window(row), window(row + nx)],
@@ -316,10 +330,10 @@ impl PheromoneGrid {
                 );
             }
         }
-        for k in 0..self.blocked.len() {
-            let c = self.blocked[k];
+        for &c in self.border.iter().chain(&self.blocked) {
             if (lo..=hi).contains(&(c % nx)) {
-                self.scratch[c] = self.level_at(c, scale);
+                let level = self.level_at(c, scale);
+                self.scratch[c] = level;
             }
         }
         // Pheromone spreads at most one column a step: only the two just outside
@@ -366,16 +380,61 @@ fn diffuse_row(rows: [&[f32]; 3], keep_own: &[f32], take: &[f32], scale: f32, ou
     diffuse_row_portable(rows, keep_own, take, scale, out)
 }
 
+/// [`diffuse_row_portable`] eight cells at a time. Each neighbour is loaded where it
+/// lies (left to itself, the compiler shuffled one load into three, which cost more).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn diffuse_row_avx2(
-    rows: [&[f32]; 3],
+    [down, mid, up]: [&[f32]; 3],
     keep_own: &[f32],
     take: &[f32],
     scale: f32,
     out: &mut [f32],
 ) {
-    diffuse_row_portable(rows, keep_own, take, scale, out)
+    use std::arch::x86_64::{
+        _mm256_add_ps, _mm256_loadu_ps, _mm256_mul_ps, _mm256_set1_ps, _mm256_setzero_ps,
+        _mm256_storeu_ps,
+    };
+    let n = out.len();
+    let (down, mid, up) = (&down[..n + 2], &mid[..n + 2], &up[..n + 2]);
+    let (keep_own, take) = (&keep_own[..n], &take[..n]);
+    let lanes = n / 8 * 8;
+    // SAFETY: every load and store reads or writes 8 floats starting at most at
+    // index `lanes - 8 + 2` of slices that are `n + 2` long, or at `lanes - 8` of
+    // those `n` long.
+    unsafe {
+        let at = |row: &[f32], i: usize| _mm256_loadu_ps(row.as_ptr().add(i));
+        let scale = _mm256_set1_ps(scale);
+        for t in (0..lanes).step_by(8) {
+            // In NEIGHBOURS order, added as the portable loop adds them.
+            let mut inflow = _mm256_setzero_ps();
+            for x in [
+                at(mid, t + 2),
+                at(up, t + 2),
+                at(up, t + 1),
+                at(up, t),
+                at(mid, t),
+                at(down, t),
+                at(down, t + 1),
+                at(down, t + 2),
+            ] {
+                inflow = _mm256_add_ps(inflow, x);
+            }
+            let kept = _mm256_mul_ps(at(mid, t + 1), at(keep_own, t));
+            let level = _mm256_mul_ps(
+                _mm256_add_ps(kept, _mm256_mul_ps(at(take, t), inflow)),
+                scale,
+            );
+            _mm256_storeu_ps(out.as_mut_ptr().add(t), level);
+        }
+    }
+    diffuse_row_portable(
+        [&down[lanes..], &mid[lanes..], &up[lanes..]],
+        &keep_own[lanes..],
+        &take[lanes..],
+        scale,
+        &mut out[lanes..],
+    )
 }
 
 #[inline(always)]

@@ -865,6 +865,11 @@ impl Engine for Flat {
             let bins = (reach / self.grid.cell).ceil() as usize;
             self.grid.near(d.x, d.y, bins).filter(within).collect()
         };
+        if walls.is_empty() && discs.is_empty() {
+            // Nothing in reach: no ray can hit, so their directions are not needed.
+            out.fill(None);
+            return;
+        }
         for (angle, slot) in self.ir_angles.iter().zip(out.iter_mut()) {
             let (s, c) = (d.heading + angle).sin_cos();
             let origin = (d.x + self.radius * c, d.y + self.radius * s);
