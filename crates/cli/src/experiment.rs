@@ -56,7 +56,8 @@ pub struct EvolveRunsArgs {
     settings: crate::evolve::Settings,
 }
 
-/// One evolution's result and its best genome's re-runs.
+/// One evolution's result, its best genome's re-runs, and those of the hall of
+/// fame's pick.
 #[derive(Serialize)]
 struct EvolvedRun {
     run: u64,
@@ -67,7 +68,19 @@ struct EvolvedRun {
     robust: bool,
     rerun_median_fitness: f64,
     rerun_median_first_cleared_s: Option<f64>,
+    /// The rank in the hall of fame of the genome that cleared most often on the
+    /// selection seeds (0 is the best).
+    pick_rank: usize,
+    pick_selection_seeds_cleared: usize,
+    pick_rerun_seeds_cleared: usize,
+    pick_robust: bool,
+    pick_rerun_median_fitness: f64,
+    pick_rerun_median_first_cleared_s: Option<f64>,
 }
+
+/// The first of the seeds the hall of fame is re-run on to pick from it: clear
+/// of the low seeds evolution uses and of the fresh seeds that judge the pick.
+const SELECTION_SEEDS: u64 = 2_000_000;
 
 /// Arguments of `snakeswarm experiment heads`.
 #[derive(Args)]
@@ -327,60 +340,104 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
             .map(|k| evolve(k, None))
             .collect::<Result<Vec<_>>>()?,
     };
-    // Re-run every best and Algorithm 1 on the same fresh seeds.
-    let mut scenario = snakeswarm_sim::Scenario::from_file(&runs[0].2.join("scenario.toml"))?;
+    let evolution = Arc::new(snakeswarm_sim::Scenario::from_file(
+        &runs[0].2.join("scenario.toml"),
+    )?);
+    let mut scenario = (*evolution).clone();
     if let Some(engine) = a.rerun_engine {
         scenario.engine = engine;
     }
     let scenario = Arc::new(scenario);
-    let fresh: Vec<u64> = (0..a.rerun_seeds).map(|s| 1_000_000 + s).collect();
-    let mut rules: Vec<Rule> = Vec::new();
-    for (_, _, dir, _, _) in &runs {
-        rules.push(Rule::Custom(Arc::new(GenomeRule::from_file(
-            &dir.join("best.xml"),
-        )?)));
-    }
-    let jobs: Vec<(Option<usize>, u64)> = (0..runs.len())
-        .map(Some)
-        .chain([None])
-        .flat_map(|r| fresh.iter().map(move |&s| (r, s)))
-        .collect();
     let seconds = scenario.trial_seconds;
-    let outcomes = run_trials(a.threads, &jobs, |&(r, seed)| {
-        let mut w = match r {
-            Some(r) => World::with_rule(scenario.clone(), seed, rules[r].clone()),
+    let trial = |scenario: &Arc<snakeswarm_sim::Scenario>, rule: Option<&Rule>, seed| {
+        let mut w = match rule {
+            Some(rule) => World::with_rule(scenario.clone(), seed, rule.clone()),
             None => World::with_controller(scenario.clone(), seed, ControllerKind::Hormone),
         };
         w.run_until(seconds, |_| {});
         w.outcome()
-    })?;
-    let per = fresh.len();
-    let evolved: Vec<EvolvedRun> = runs
+    };
+    let per = a.rerun_seeds as usize;
+    // One trial a genome is a lottery, so the best is often a lucky draw. Each
+    // run's whole hall of fame is therefore also re-run, on selection seeds in the
+    // engine it evolved in, and the genome that clears most often there (then
+    // the one with the highest median fitness, then the higher ranked) is judged
+    // beside the best on the fresh seeds.
+    let halls: Vec<Vec<Rule>> = runs
         .iter()
-        .zip(outcomes.chunks(per))
-        .map(|((k, seed, _, fitness, cleared), o)| {
-            let f = Figures::of(o);
+        .map(|(_, _, dir, _, _)| hall_of_fame(&dir.join("hall_of_fame.json")))
+        .collect::<Result<_>>()?;
+    let jobs: Vec<(usize, usize, u64)> = (halls.iter().enumerate())
+        .flat_map(|(r, hall)| (0..hall.len()).map(move |h| (r, h)))
+        .flat_map(|(r, h)| (0..a.rerun_seeds).map(move |s| (r, h, SELECTION_SEEDS + s)))
+        .collect();
+    let selection = run_trials(a.threads, &jobs, |&(r, h, seed)| {
+        trial(&evolution, Some(&halls[r][h]), seed)
+    })?;
+    let mut tried = selection.chunks(per);
+    let picks: Vec<(usize, usize)> = halls
+        .iter()
+        .map(|hall| {
+            let tried: Vec<Figures> = tried.by_ref().take(hall.len()).map(Figures::of).collect();
+            let mut pick = 0;
+            for (h, f) in tried.iter().enumerate() {
+                let p = &tried[pick];
+                if (f.seeds_cleared, f.median_fitness) > (p.seeds_cleared, p.median_fitness) {
+                    pick = h;
+                }
+            }
+            (pick, tried.get(pick).map_or(0, |f| f.seeds_cleared))
+        })
+        .collect();
+    // Re-run every best, every pick and Algorithm 1 on the same fresh seeds.
+    let mut rules: Vec<Rule> = Vec::new();
+    for (r, (_, _, dir, _, _)) in runs.iter().enumerate() {
+        rules.push(Rule::Custom(Arc::new(GenomeRule::from_file(
+            &dir.join("best.xml"),
+        )?)));
+        rules.push(halls[r][picks[r].0].clone());
+    }
+    let jobs: Vec<(Option<usize>, u64)> = (0..rules.len())
+        .map(Some)
+        .chain([None])
+        .flat_map(|r| (0..a.rerun_seeds).map(move |s| (r, 1_000_000 + s)))
+        .collect();
+    let outcomes = run_trials(a.threads, &jobs, |&(r, seed)| {
+        trial(&scenario, r.map(|r| &rules[r]), seed)
+    })?;
+    let robust_on = |f: &Figures| f.seeds_cleared as f64 >= a.robust_share * per as f64;
+    let evolved: Vec<EvolvedRun> = (runs.iter().zip(&picks))
+        .zip(outcomes.chunks(2 * per))
+        .map(|(((k, seed, _, fitness, cleared), (pick, picked)), o)| {
+            let (f, p) = (Figures::of(&o[..per]), Figures::of(&o[per..]));
             EvolvedRun {
                 run: *k,
                 seed: *seed,
                 best_fitness: *fitness,
                 cleared_in_evolution: *cleared,
                 rerun_seeds_cleared: f.seeds_cleared,
-                robust: *cleared && f.seeds_cleared as f64 >= a.robust_share * per as f64,
+                robust: *cleared && robust_on(&f),
                 rerun_median_fitness: f.median_fitness,
                 rerun_median_first_cleared_s: f.median_first_cleared_s,
+                pick_rank: *pick,
+                pick_selection_seeds_cleared: *picked,
+                pick_rerun_seeds_cleared: p.seeds_cleared,
+                pick_robust: robust_on(&p),
+                pick_rerun_median_fitness: p.median_fitness,
+                pick_rerun_median_first_cleared_s: p.median_first_cleared_s,
             }
         })
         .collect();
-    let alg = Figures::of(&outcomes[runs.len() * per..]);
+    let alg = Figures::of(&outcomes[rules.len() * per..]);
     let runs_cleared = evolved.iter().filter(|r| r.cleared_in_evolution).count();
     let robust = evolved.iter().filter(|r| r.robust).count();
+    let picks_robust = evolved.iter().filter(|r| r.pick_robust).count();
     if a.json {
         println!(
             "{}",
             serde_json::json!({
                 "runs": evolved.len(), "runs_cleared": runs_cleared, "robust": robust,
-                "rerun_seeds": per, "rerun_engine": scenario.engine, "evolved": evolved,
+                "picks_robust": picks_robust, "rerun_seeds": per, "rerun_engine": scenario.engine, "evolved": evolved,
                 "algorithm1": { "seeds_cleared": alg.seeds_cleared,
                                 "median_fitness": alg.median_fitness,
                                 "median_first_cleared_s": alg.median_first_cleared_s },
@@ -395,25 +452,31 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         scenario.engine.name()
     );
     println!(
-        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16}",
+        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>5} {:>14} {:>16}",
         "run",
         "best fitness",
         "cleared",
         "re-runs clear",
         "robust",
         "median fitness",
-        "first clear, s"
+        "first clear, s",
+        "pick",
+        "re-runs clear",
+        "median fitness"
     );
     for r in &evolved {
         println!(
-            "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16}",
+            "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>5} {:>14} {:>16}",
             r.run,
             r.best_fitness,
             r.cleared_in_evolution,
             format!("{}/{per}", r.rerun_seeds_cleared),
             r.robust,
             r.rerun_median_fitness,
-            opt(r.rerun_median_first_cleared_s)
+            opt(r.rerun_median_first_cleared_s),
+            r.pick_rank,
+            format!("{}/{per}", r.pick_rerun_seeds_cleared),
+            r.pick_rerun_median_fitness
         );
     }
     println!(
@@ -425,6 +488,11 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         "-",
         alg.median_fitness,
         opt(alg.median_first_cleared_s)
+    );
+    println!(
+        "pick: the hall of fame's genome (by rank) that cleared most often on {per} other seeds, \
+         in the engine it evolved in; robust: {picks_robust}/{}",
+        evolved.len()
     );
     println!(
         "runs that cleared all obstacles in evolution: {runs_cleared}/{}; of those robust: {robust}",
@@ -505,4 +573,29 @@ fn heads(a: HeadsArgs) -> Result<()> {
         .collect();
     SeedFigures::print_table("heads", &named);
     Ok(())
+}
+
+/// A run's hall of fame, best first, as rules a robot can run.
+fn hall_of_fame(path: &std::path::Path) -> Result<Vec<snakeswarm_sim::robot::Rule>> {
+    use snakeswarm_sim::robot::{GenomeRule, Rule};
+    #[derive(serde::Deserialize)]
+    struct Entry {
+        xml: String,
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let entries: Vec<Entry> = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a hall of fame", path.display()))?;
+    if entries.is_empty() {
+        bail!("{}: the hall of fame is empty", path.display());
+    }
+    let origin = path.display().to_string();
+    entries
+        .iter()
+        .map(|e| {
+            Ok(Rule::Custom(Arc::new(GenomeRule::from_xml(
+                &e.xml, &origin,
+            )?)))
+        })
+        .collect()
 }

@@ -425,7 +425,16 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
     for r in evolved {
         let fitness = r["best_fitness"].as_f64().unwrap();
         assert!(fitness > 0.0, "explored nothing: {r}");
+        // The hall of fame's pick is one of its (at most 10) genomes, judged on
+        // the same 2 fresh seeds as the best.
+        assert!(r["pick_rank"].as_u64().unwrap() < 10, "{r}");
+        assert!(
+            r["pick_selection_seeds_cleared"].as_u64().unwrap() <= 2,
+            "{r}"
+        );
+        assert!(r["pick_rerun_seeds_cleared"].as_u64().unwrap() <= 2, "{r}");
     }
+    assert!(report["picks_robust"].as_u64().unwrap() <= 2);
     // The finished runs confirmed on the other engine: the same evolutions.
     let confirmed = experiment_on("2", "2", &["--rerun-engine", "flat"]);
     assert_eq!(
