@@ -379,13 +379,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         .iter()
         .map(|hall| {
             let tried: Vec<Figures> = tried.by_ref().take(hall.len()).map(Figures::of).collect();
-            let mut pick = 0;
-            for (h, f) in tried.iter().enumerate() {
-                let p = &tried[pick];
-                if (f.seeds_cleared, f.median_fitness) > (p.seeds_cleared, p.median_fitness) {
-                    pick = h;
-                }
-            }
+            let pick = most_robust(&tried);
             (pick, tried.get(pick).map_or(0, |f| f.seeds_cleared))
         })
         .collect();
@@ -575,6 +569,19 @@ fn heads(a: HeadsArgs) -> Result<()> {
     Ok(())
 }
 
+/// Which of these genomes' trials (hall of fame order) cleared most often, then
+/// had the highest median fitness; the earlier on a tie.
+fn most_robust(tried: &[Figures]) -> usize {
+    let key = |f: &Figures| (f.seeds_cleared, f.median_fitness);
+    let mut pick = 0;
+    for (h, f) in tried.iter().enumerate() {
+        if key(f) > key(&tried[pick]) {
+            pick = h;
+        }
+    }
+    pick
+}
+
 /// A run's hall of fame, best first, as rules a robot can run.
 fn hall_of_fame(path: &std::path::Path) -> Result<Vec<snakeswarm_sim::robot::Rule>> {
     use snakeswarm_sim::robot::{GenomeRule, Rule};
@@ -598,4 +605,28 @@ fn hall_of_fame(path: &std::path::Path) -> Result<Vec<snakeswarm_sim::robot::Rul
             )?)))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pick_clears_most_often_then_scores_highest_and_keeps_rank_on_ties() {
+        let tried = |seeds_cleared, median_fitness| Figures {
+            seeds_cleared,
+            median_fitness,
+            fitnesses: Vec::new(),
+            median_first_cleared_s: None,
+            robots_cleared_in_chain: 0,
+        };
+        let hall = [
+            tried(2, 400.0),
+            tried(5, 80.0),
+            tried(5, 90.0),
+            tried(5, 90.0),
+        ];
+        assert_eq!(most_robust(&hall), 2);
+        assert_eq!(most_robust(&hall[..1]), 0);
+    }
 }
