@@ -78,8 +78,8 @@ struct EvolvedRun {
     pick_rerun_median_first_cleared_s: Option<f64>,
 }
 
-/// The first of the seeds the hall of fame is re-run on to pick from it: clear
-/// of the low seeds evolution uses and of the fresh seeds that judge the pick.
+/// The first of the seeds the hall of fame is re-run on to pick from it, clear of
+/// the fresh seeds (from 1,000,000) that then judge the pick.
 const SELECTION_SEEDS: u64 = 2_000_000;
 
 /// Arguments of `snakeswarm experiment heads`.
@@ -311,6 +311,11 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
     if a.runs == 0 || a.rerun_seeds == 0 {
         bail!("--runs and --rerun-seeds must be at least 1");
     }
+    if a.rerun_seeds > SELECTION_SEEDS - 1_000_000 {
+        bail!(
+            "--rerun-seeds can be at most 1000000: the fresh seeds would run into the selection seeds"
+        );
+    }
     // One evolution, started or picked up where it stopped.
     let evolve = |k: u64, remote: Option<&Remote>| -> Result<_> {
         let dir = a.out.join(format!("run-{k:02}"));
@@ -455,8 +460,8 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         "median fitness",
         "first clear, s",
         "pick",
-        "re-runs clear",
-        "median fitness"
+        "pick clears",
+        "pick median"
     );
     for r in &evolved {
         println!(
@@ -485,7 +490,8 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
     );
     println!(
         "pick: the hall of fame's genome (by rank) that cleared most often on {per} other seeds, \
-         in the engine it evolved in; robust: {picks_robust}/{}",
+         in the engine it evolved in; robust (clears at least the share of the re-runs): \
+         {picks_robust}/{}",
         evolved.len()
     );
     println!(
