@@ -385,7 +385,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         .map(|hall| {
             let tried: Vec<Figures> = tried.by_ref().take(hall.len()).map(Figures::of).collect();
             let pick = most_robust(&tried);
-            (pick, tried.get(pick).map_or(0, |f| f.seeds_cleared))
+            (pick, tried[pick].seeds_cleared)
         })
         .collect();
     // Re-run every best, every pick and Algorithm 1 on the same fresh seeds.

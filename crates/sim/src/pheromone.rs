@@ -113,29 +113,9 @@ impl PheromoneGrid {
                 wall[j * nx + i] = off_floor || unreachable(x, y);
             }
         }
-        let mut open = vec![0u8; nx * ny];
-        for j in 0..ny {
-            for i in 0..nx {
-                if wall[j * nx + i] {
-                    continue;
-                }
-                for (k, (di, dj)) in NEIGHBOURS.iter().enumerate() {
-                    let (ni, nj) = (i as i64 + *di as i64, j as i64 + *dj as i64);
-                    if ni < 0 || nj < 0 || ni >= nx as i64 || nj >= ny as i64 {
-                        continue;
-                    }
-                    let (ni, nj) = (ni as usize, nj as usize);
-                    let blocked = wall[nj * nx + ni]
-                        || obstacles
-                            .iter()
-                            .any(|w| w.crosses(centre(i, j), centre(ni, nj)));
-                    if !blocked {
-                        open[j * nx + i] |= 1 << k;
-                    }
-                }
-            }
-        }
-        let floor_around = (0..nx * ny)
+        // Per cell, its neighbours on the grid that are not walls (bit k for
+        // neighbour k); pheromone flows to those no wall stands in the way of.
+        let floor_around: Vec<u8> = (0..nx * ny)
             .map(|c| {
                 let (i, j) = ((c % nx) as i64, (c / nx) as i64);
                 NEIGHBOURS
@@ -147,6 +127,27 @@ impl PheromoneGrid {
                         in_grid && !wall[nj as usize * nx + ni as usize]
                     })
                     .fold(0u8, |m, (k, _)| m | 1 << k)
+            })
+            .collect();
+        let open: Vec<u8> = (0..nx * ny)
+            .map(|c| {
+                if wall[c] {
+                    return 0;
+                }
+                let (i, j) = (c % nx, c / nx);
+                (0..8)
+                    .filter(|&k| floor_around[c] & (1 << k) != 0)
+                    .filter(|&k| {
+                        let (di, dj) = NEIGHBOURS[k];
+                        let n = (
+                            (i as i64 + di as i64) as usize,
+                            (j as i64 + dj as i64) as usize,
+                        );
+                        !obstacles
+                            .iter()
+                            .any(|w| w.crosses(centre(i, j), centre(n.0, n.1)))
+                    })
+                    .fold(0u8, |m, k| m | 1 << k)
             })
             .collect();
         let border = (0..nx * ny)
@@ -163,14 +164,7 @@ impl PheromoneGrid {
             .collect();
         let take = wall.iter().map(|&w| if w { 0.0 } else { share }).collect();
         let blocked = (0..nx * ny)
-            .filter(|&c| {
-                !wall[c]
-                    && NEIGHBOURS.iter().enumerate().any(|(k, (di, dj))| {
-                        let (ni, nj) = ((c % nx) as i64 + *di as i64, (c / nx) as i64 + *dj as i64);
-                        let in_grid = ni >= 0 && nj >= 0 && ni < nx as i64 && nj < ny as i64;
-                        in_grid && open[c] & (1 << k) == 0 && !wall[nj as usize * nx + ni as usize]
-                    })
-            })
+            .filter(|&c| !wall[c] && floor_around[c] & !open[c] != 0)
             .collect();
         Self {
             nx,
