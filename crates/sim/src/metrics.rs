@@ -23,8 +23,9 @@ pub struct Metrics {
     grid_nx: usize,
     grid_ny: usize,
     spacing: f64,
-    /// Grid points either side of a robot's own that may lie within the radius.
-    reach: i64,
+    /// The checkpoint radius, metres: a robot checks the grid points within it
+    /// along each axis.
+    radius: f64,
     cleared_x: Option<f64>,
     length: f64,
     width: f64,
@@ -81,7 +82,7 @@ impl Metrics {
             grid_nx,
             grid_ny,
             spacing,
-            reach: (radius_sq.sqrt() / spacing).ceil() as i64,
+            radius: checkpoint_radius,
             cleared_x: arena.cleared_x,
             length: arena.length,
             width: arena.width,
@@ -191,17 +192,22 @@ impl Metrics {
                 self.cleared_in_chain += 1;
             }
         }
-        let reach = self.reach;
+        // Only checkpoints within a radius of the centre along each axis can be in
+        // reach: usually the bins of two columns and two rows. The range is widened a
+        // hair so that rounding can only add a bin, never drop one.
         // Truncation floors what is not negative, without a call to `floor`.
-        let cell = |v: f64| {
-            let f = v / self.spacing;
-            if f >= 0.0 { f as i64 } else { f.floor() as i64 }
+        let bins = |v: f64, n: usize| {
+            let lo = ((v - self.radius) / self.spacing - 1e-9).max(0.0) as usize;
+            let hi = (v + self.radius) / self.spacing + 1e-9;
+            // A centre west or south of the grid has no bin in reach.
+            if hi < 0.0 {
+                return 0..0;
+            }
+            lo..(hi as usize).min(n - 1) + 1
         };
-        let (ci, cj) = (cell(x), cell(y));
-        let grid_ny = self.grid_ny as i64;
-        for j in (cj - reach).max(0)..=(cj + reach).min(grid_ny - 1) {
-            for i in (ci - reach).max(0)..=(ci + reach).min(self.grid_nx as i64 - 1) {
-                let Some(k) = self.grid[j as usize * self.grid_nx + i as usize] else {
+        for j in bins(y, self.grid_ny) {
+            for i in bins(x, self.grid_nx) {
+                let Some(k) = self.grid[j * self.grid_nx + i] else {
                     continue;
                 };
                 let c = self.checkpoints[k];
@@ -298,4 +304,41 @@ pub struct Outcome {
     /// Checkpoints visited between the two low walls (the stretch §5 says stays
     /// unexplored with NHEADMODULES = 2), if there are two.
     pub between_walls_visited: Option<usize>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn a_robot_visits_exactly_the_checkpoints_within_the_radius() {
+        let arena = Arena::new(&Scenario::corridor());
+        let s = arena.checkpoint_spacing;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        // Radii below, at and above half the spacing; points anywhere on and just off
+        // the floor, many of them on the grid's cell edges and corners.
+        for radius in [0.4 * s, 0.5 * s, 1.3 * s] {
+            let mut m = Metrics::new(&arena, radius, 1);
+            let mut expected = vec![false; arena.checkpoints.len()];
+            for n in 0..4000 {
+                let (mut x, mut y) = (
+                    rng.random_range(-0.3..arena.length + 0.3),
+                    rng.random_range(-0.3..arena.width + 0.3),
+                );
+                if n % 2 == 0 {
+                    x = (x / (s / 2.0)).round() * (s / 2.0);
+                    y = (y / (s / 2.0)).round() * (s / 2.0);
+                }
+                m.observe(n as f64, 0, [x, y, 0.035], false);
+                for (k, c) in arena.checkpoints.iter().enumerate() {
+                    expected[k] |= (c.0 - x).powi(2) + (c.1 - y).powi(2) <= radius * radius;
+                }
+            }
+            let visited: Vec<bool> = m.visited_at.iter().map(Option::is_some).collect();
+            assert_eq!(visited, expected, "radius {radius}");
+            assert!(visited.iter().any(|&v| v));
+        }
+    }
 }
