@@ -4,16 +4,17 @@
 //! the arena, docks whose yaw lock gives way, and panics.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use snakeswarm_sim::arena::WallBox;
 use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Scenario, World};
 
-use crate::output::{load_scenario_on, run_trials};
+use crate::output::{KeptTrials, TrialKey, load_scenario_on, run_kept_trials, trial_identity};
 use crate::run::set_controller;
 
 /// Arguments of `snakeswarm check`.
@@ -51,11 +52,15 @@ pub struct CheckArgs {
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
+    /// Keep each finished trial's report in DIR, one JSON file each; run again with
+    /// the same DIR, an interrupted sweep picks up where it stopped.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 /// What went wrong in one trial. Each count is of robots: a robot counts once per
 /// trial however many steps it spends in the fault.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 struct Faults {
     /// Robots whose pose was ever not a finite number.
     nan_poses: usize,
@@ -80,7 +85,7 @@ impl Faults {
 }
 
 /// One seed's faults and the worst it came to.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, Deserialize)]
 struct Trial {
     seed: u64,
     #[serde(flatten)]
@@ -128,7 +133,22 @@ pub fn check(a: CheckArgs) -> Result<()> {
         penetration: a.penetration,
         yaw: a.yaw_limit_deg.to_radians(),
     };
-    let trials = run_trials(a.threads, &seeds, |&seed| {
+    let kept = a.out.as_deref().map(KeptTrials::open).transpose()?;
+    // A genome's trials depend on the genome, not only on its file's name.
+    let genome = match (&rule, &a.controller) {
+        (Some(_), Some(path)) => std::fs::read_to_string(path).unwrap_or_default(),
+        _ => String::new(),
+    };
+    let key = |&seed: &u64| TrialKey {
+        label: format!("check-seed-{seed}"),
+        identity: format!(
+            "{}penetration = {:?}\nyaw = {:?}\n{genome}",
+            trial_identity(&scenario, seed, seconds),
+            limits.penetration,
+            limits.yaw
+        ),
+    };
+    let trials = run_kept_trials(a.threads, &seeds, kept.as_ref(), key, |&seed| {
         let mut watch = Watch::default();
         let ran = catch_unwind(AssertUnwindSafe(|| {
             let mut world = match &rule {
@@ -142,7 +162,7 @@ pub fn check(a: CheckArgs) -> Result<()> {
                 watch.look(&world, &limits);
             }
         }));
-        watch.finish(seed, ran.is_err())
+        Ok(watch.finish(seed, ran.is_err()))
     })?;
     let mut faults = Faults::default();
     for t in &trials {

@@ -11,7 +11,9 @@ use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Outcome, World};
 
 use crate::cluster::{Cluster, Remote};
-use crate::output::{load_scenario_on, run_trials};
+use crate::output::{
+    KeptTrials, TrialKey, load_scenario_on, run_kept_trials, run_trials, trial_identity,
+};
 
 /// `snakeswarm experiment` subcommands.
 #[derive(Subcommand)]
@@ -115,6 +117,11 @@ pub struct HeadsArgs {
     /// Write one replay per trial into DIR, to watch with `snakeswarm view`.
     #[arg(long, value_name = "DIR")]
     record_dir: Option<PathBuf>,
+    /// Keep each finished trial's summary in DIR, one JSON file each; run again with
+    /// the same DIR, an interrupted experiment picks up where it stopped (trials
+    /// taken from DIR are not recorded again).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 /// One NHEADMODULES value's figures over its seeds, and the trials they come from.
@@ -526,16 +533,21 @@ fn heads(a: HeadsArgs) -> Result<()> {
     if let Some(dir) = &a.record_dir {
         crate::output::ensure_dir(dir)?;
     }
-    let outcomes = run_trials(a.threads, &trials, |&(k, seed)| {
-        let record = a
-            .record_dir
-            .as_ref()
-            .map(|dir| crate::view::replay_path(dir, &format!("heads-{}-seed-{seed}", a.heads[k])));
-        let w = World::new(scenarios[k].clone(), seed);
-        crate::view::run_trial(w, seconds, record.as_deref())
-    })?
-    .into_iter()
-    .collect::<Result<Vec<Outcome>>>()?;
+    let kept = a.out.as_deref().map(KeptTrials::open).transpose()?;
+    let label = |k: usize, seed: u64| format!("heads-{}-seed-{seed}", a.heads[k]);
+    let key = |&(k, seed): &(usize, u64)| TrialKey {
+        label: label(k, seed),
+        identity: trial_identity(&scenarios[k], seed, seconds),
+    };
+    let outcomes: Vec<Outcome> =
+        run_kept_trials(a.threads, &trials, kept.as_ref(), key, |&(k, seed)| {
+            let record = a
+                .record_dir
+                .as_ref()
+                .map(|dir| crate::view::replay_path(dir, &label(k, seed)));
+            let w = World::new(scenarios[k].clone(), seed);
+            crate::view::run_trial(w, seconds, record.as_deref())
+        })?;
     let rows: Vec<Row> = a
         .heads
         .iter()

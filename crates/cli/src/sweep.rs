@@ -11,7 +11,9 @@ use snakeswarm_sim::scenario::{EngineKind, override_value};
 use snakeswarm_sim::{Outcome, World};
 
 use crate::experiment::SeedFigures;
-use crate::output::{load_scenario_on, run_trials, write_atomic};
+use crate::output::{
+    KeptTrials, TrialKey, load_scenario_on, run_kept_trials, trial_identity, write_atomic,
+};
 
 /// Arguments of `snakeswarm sweep`.
 #[derive(Args)]
@@ -46,6 +48,10 @@ pub struct SweepArgs {
     /// Also write the rows to FILE as CSV.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
+    /// Keep each finished trial's summary in DIR, one JSON file each; run again with
+    /// the same DIR, an interrupted sweep picks up where it stopped.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 /// One point of the grid, its figures and the trials they come from.
@@ -125,11 +131,17 @@ pub fn sweep(a: SweepArgs) -> Result<()> {
     let trials: Vec<(usize, u64)> = (0..points.len())
         .flat_map(|k| (a.first_seed..a.first_seed + a.seeds).map(move |seed| (k, seed)))
         .collect();
-    let outcomes: Vec<Outcome> = run_trials(a.threads, &trials, |&(k, seed)| {
-        let mut w = World::new(scenarios[k].clone(), seed);
-        w.run_until(seconds, |_| {});
-        w.outcome()
-    })?;
+    let kept = a.out.as_deref().map(KeptTrials::open).transpose()?;
+    let key = |&(k, seed): &(usize, u64)| TrialKey {
+        label: format!("point-{k}-seed-{seed}"),
+        identity: trial_identity(&scenarios[k], seed, seconds),
+    };
+    let outcomes: Vec<Outcome> =
+        run_kept_trials(a.threads, &trials, kept.as_ref(), key, |&(k, seed)| {
+            let mut w = World::new(scenarios[k].clone(), seed);
+            w.run_until(seconds, |_| {});
+            Ok(w.outcome())
+        })?;
     let rows: Vec<Row> = points
         .into_iter()
         .zip(outcomes.chunks(a.seeds as usize))

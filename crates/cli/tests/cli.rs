@@ -665,3 +665,103 @@ fn a_sweep_over_head_modules_reports_what_experiment_heads_reports() {
         "{err}"
     );
 }
+
+#[test]
+fn many_trial_commands_keep_each_trial_and_take_it_again_only_when_it_matches() {
+    let dir = temp_dir("kept");
+    let kept = dir.to_str().unwrap();
+    let files = || std::fs::read_dir(&dir).unwrap().count();
+    let heads = |seconds: &str| {
+        let o = snakeswarm(&[
+            "experiment",
+            "heads",
+            "--engine",
+            "flat",
+            "--heads",
+            "1,2",
+            "--seeds",
+            "2",
+            "--seconds",
+            seconds,
+            "--out",
+            kept,
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let first = heads("20");
+    assert_eq!(files(), 4, "one file a trial");
+    assert_eq!(
+        heads("20"),
+        first,
+        "taken again, the trials report the same"
+    );
+    // What is taken comes from the files: a changed one shows.
+    let path = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("heads-2-seed-1-")
+        })
+        .unwrap();
+    let mut trial: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    trial["result"]["fitness"] = 9999.0.into();
+    std::fs::write(&path, trial.to_string()).unwrap();
+    assert_eq!(heads("20")["rows"][1]["trials"][0]["fitness"], 9999.0);
+    // Another trial length is another trial; a file that does not read is run again.
+    let longer = heads("21");
+    assert_eq!(files(), 8);
+    assert_ne!(
+        longer["rows"][0]["trials"][0],
+        first["rows"][0]["trials"][0]
+    );
+    std::fs::write(&path, "{").unwrap();
+    assert_eq!(heads("20"), first);
+    // The sanity sweep and `sweep` keep theirs beside them.
+    let check = || {
+        let o = snakeswarm(&[
+            "check",
+            "--engine",
+            "flat",
+            "--seeds",
+            "2",
+            "--seconds",
+            "20",
+            "--out",
+            kept,
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    assert_eq!(check(), check());
+    let sweep = || {
+        let o = snakeswarm(&[
+            "sweep",
+            "--engine",
+            "flat",
+            "--set",
+            "hormone.head_modules=1,3",
+            "--seeds",
+            "1",
+            "--seconds",
+            "20",
+            "--out",
+            kept,
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        (String::from_utf8(o.stdout).unwrap(), stderr)
+    };
+    let (a, _) = sweep();
+    let (b, said) = sweep();
+    assert_eq!(a, b);
+    assert!(said.contains("2 of 2 trials taken from"), "{said}");
+    assert_eq!(files(), 8 + 2 + 2);
+}
