@@ -53,7 +53,7 @@ pub struct CheckArgs {
     #[arg(long)]
     json: bool,
     /// Keep each finished trial's report in DIR, one JSON file each; run again with
-    /// the same DIR, an interrupted sweep picks up where it stopped.
+    /// the same DIR, an interrupted check picks up where it stopped.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
 }

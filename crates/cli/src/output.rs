@@ -7,8 +7,8 @@ use std::time::{Duration, UNIX_EPOCH};
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde::Serialize;
 use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
 use snakeswarm_sim::Scenario;
 use snakeswarm_sim::scenario::EngineKind;
 
@@ -121,7 +121,8 @@ pub struct TrialKey {
     pub identity: String,
 }
 
-#[derive(Serialize, serde::Deserialize)]
+/// A kept trial's file.
+#[derive(Serialize, Deserialize)]
 struct KeptTrial<T> {
     build: String,
     identity: String,
