@@ -671,24 +671,25 @@ fn many_trial_commands_keep_each_trial_and_take_it_again_only_when_it_matches() 
     let dir = temp_dir("kept");
     let kept = dir.to_str().unwrap();
     let files = || std::fs::read_dir(&dir).unwrap().count();
-    let heads = |seconds: &str| {
-        let o = snakeswarm(&[
-            "experiment",
-            "heads",
+    // A command on the flat engine keeping its trials in `dir`: its stdout and stderr.
+    let keeping = |args: &[&str], seconds: &str| {
+        let common = [
             "--engine",
             "flat",
-            "--heads",
-            "1,2",
-            "--seeds",
-            "2",
             "--seconds",
             seconds,
             "--out",
             kept,
             "--json",
-        ]);
+        ];
+        let o = snakeswarm(&[args, &common[..]].concat());
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        (String::from_utf8(o.stdout).unwrap(), stderr)
+    };
+    let heads = |seconds: &str| {
+        let args = ["experiment", "heads", "--heads", "1,2", "--seeds", "2"];
+        serde_json::from_str::<serde_json::Value>(&keeping(&args, seconds).0).unwrap()
     };
     let first = heads("20");
     assert_eq!(files(), 4, "one file a trial");
@@ -702,10 +703,8 @@ fn many_trial_commands_keep_each_trial_and_take_it_again_only_when_it_matches() 
         .unwrap()
         .map(|e| e.unwrap().path())
         .find(|p| {
-            p.file_name()
-                .unwrap()
-                .to_string_lossy()
-                .starts_with("heads-2-seed-1-")
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            name.starts_with("heads-2-seed-1-")
         })
         .unwrap();
     let mut trial: serde_json::Value =
@@ -723,44 +722,11 @@ fn many_trial_commands_keep_each_trial_and_take_it_again_only_when_it_matches() 
     std::fs::write(&path, "{").unwrap();
     assert_eq!(heads("20"), first);
     // The sanity sweep and `sweep` keep theirs beside them.
-    let check = || {
-        let o = snakeswarm(&[
-            "check",
-            "--engine",
-            "flat",
-            "--seeds",
-            "2",
-            "--seconds",
-            "20",
-            "--out",
-            kept,
-            "--json",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        String::from_utf8(o.stdout).unwrap()
-    };
-    assert_eq!(check(), check());
-    let sweep = || {
-        let o = snakeswarm(&[
-            "sweep",
-            "--engine",
-            "flat",
-            "--set",
-            "hormone.head_modules=1,3",
-            "--seeds",
-            "1",
-            "--seconds",
-            "20",
-            "--out",
-            kept,
-            "--json",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
-        (String::from_utf8(o.stdout).unwrap(), stderr)
-    };
-    let (a, _) = sweep();
-    let (b, said) = sweep();
+    let check = ["check", "--seeds", "2"];
+    assert_eq!(keeping(&check, "20").0, keeping(&check, "20").0);
+    let sweep = ["sweep", "--set", "hormone.head_modules=1,3", "--seeds", "1"];
+    let (a, _) = keeping(&sweep, "20");
+    let (b, said) = keeping(&sweep, "20");
     assert_eq!(a, b);
     assert!(said.contains("2 of 2 trials taken from"), "{said}");
     assert_eq!(files(), 8 + 2 + 2);
