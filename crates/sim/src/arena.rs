@@ -72,6 +72,19 @@ impl WallBox {
     }
 }
 
+/// The part of a high wall that closes over one of its gaps (`gap_height` in
+/// the scenario): solid from `bottom` up to the wall's top, over the gap's
+/// footprint. Kept apart from the walls, which stand on the floor, because
+/// everything that works in the floor plane (pheromone, IR rays at shell height,
+/// checkpoints) passes under it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lintel {
+    /// The gap's footprint, with the wall's top as its height.
+    pub footprint: WallBox,
+    /// Height of its underside above the floor, metres.
+    pub bottom: f64,
+}
+
 /// The arena of one scenario.
 #[derive(Clone, Debug)]
 pub struct Arena {
@@ -81,6 +94,8 @@ pub struct Arena {
     pub width: f64,
     /// Every solid box: side walls first, then obstacles west to east.
     pub walls: Vec<WallBox>,
+    /// What closes over the gaps of high walls that have a `gap_height`, west to east.
+    pub lintels: Vec<Lintel>,
     /// Checkpoint positions (x, y), row by row from the south-west, on a square
     /// grid of `checkpoint_spacing` offset by half a spacing from the origin.
     pub checkpoints: Vec<(f64, f64)>,
@@ -113,25 +128,33 @@ impl Arena {
             side(-t, 0.0, 0.0, a.width),
             side(a.length, a.length + t, 0.0, a.width),
         ];
+        let mut lintels = Vec::new();
         for w in &a.walls {
             let kind = match w.kind {
                 WallKind::Low => BoxKind::Low,
                 WallKind::High => BoxKind::High,
             };
+            let slab = |y_min, y_max| WallBox {
+                x_min: w.x - w.thickness / 2.0,
+                x_max: w.x + w.thickness / 2.0,
+                y_min,
+                y_max,
+                height: w.height,
+                kind,
+            };
             let [y0, y1] = w.span.unwrap_or([0.0, a.width]);
             let mut y = y0;
             for gap in w.gaps.iter().chain(std::iter::once(&[y1, y1])) {
                 if gap[0] > y {
-                    walls.push(WallBox {
-                        x_min: w.x - w.thickness / 2.0,
-                        x_max: w.x + w.thickness / 2.0,
-                        y_min: y,
-                        y_max: gap[0],
-                        height: w.height,
-                        kind,
-                    });
+                    walls.push(slab(y, gap[0]));
                 }
                 y = gap[1];
+            }
+            if let Some(bottom) = w.gap_height {
+                lintels.extend(w.gaps.iter().map(|g| Lintel {
+                    footprint: slab(g[0], g[1]),
+                    bottom,
+                }));
             }
         }
         let obstacle_east = |kind: WallKind| {
@@ -163,6 +186,7 @@ impl Arena {
             length: a.length,
             width: a.width,
             walls,
+            lintels,
             checkpoints,
             checkpoint_spacing: s,
             cleared_x,

@@ -51,6 +51,7 @@ pub fn climbing_scenario(base: &Scenario, length: usize, height: f64) -> Scenari
             height,
             span: None,
             gaps: vec![],
+            gap_height: None,
         }]
     } else {
         vec![]

@@ -26,6 +26,7 @@ fn flat_contacts_keep_discs_apart_and_out_of_walls() {
             height: 0.04,
             span: Some([0.0, 0.3]),
             gaps: vec![],
+            gap_height: None,
         },
         WallSpec {
             kind: WallKind::High,
@@ -34,6 +35,7 @@ fn flat_contacts_keep_discs_apart_and_out_of_walls() {
             height: 0.3,
             span: Some([0.3, 0.6]),
             gaps: vec![],
+            gap_height: None,
         },
     ];
     let (s, arena) = common::floor(1.0, 0.6, walls);
@@ -152,6 +154,77 @@ fn flat_docks_are_rigid_and_low_walls_stop_short_chains() {
             "{n} modules at {heading} rad: tail at x = {tail:.2}"
         );
     }
+}
+
+/// A lintel over a high wall's gap lets a lone disc drive under it and stops a
+/// crawling chain lined up with the same gap, from three lines across it; a chain
+/// that docked under it is not carried through the wall.
+#[test]
+fn a_lintel_lets_a_lone_robot_under_and_stops_a_chain() {
+    let wall = WallSpec {
+        kind: WallKind::High,
+        x: 1.5,
+        thickness: 0.1,
+        height: 0.3,
+        span: None,
+        gaps: vec![[0.4, 0.6]],
+        gap_height: Some(0.1),
+    };
+    let (mut s, arena) = common::floor(3.0, 1.0, vec![wall]);
+    s.engine = EngineKind::Flat;
+    let [west, east] = [1.45, 1.55];
+    let dt = s.physics.control_step;
+    let d = s.robot.diameter;
+    for y in [0.47, 0.5, 0.53] {
+        let mut lone = Flat::new(&s, &arena, &[(1.2, y, 0.0)], FlatCalibration::built_in());
+        for _ in 0..(10.0 / dt) as usize {
+            lone.set_wheel_speeds(0, s.robot.max_speed, s.robot.max_speed);
+            lone.step();
+        }
+        let x = lone.pose(0).position[0];
+        assert!(
+            x > east + d,
+            "a lone robot from y = {y} stopped at x = {x:.3}"
+        );
+
+        let n = 9;
+        let starts: Vec<_> = (0..n).map(|k| (1.3 - k as f64 * d, y, 0.0)).collect();
+        let mut chain = Flat::new(&s, &arena, &starts, FlatCalibration::built_in());
+        for k in 1..n {
+            chain.dock(k, k - 1);
+        }
+        for step in 0..(30.0 / dt) as usize {
+            crawl(&mut chain, &s, step as f64 * dt, n, |k| (k, n));
+            chain.step();
+        }
+        let head = chain.pose(0).position[0];
+        assert!(
+            head < west,
+            "a chain from y = {y} got its head to x = {head:.3}, under the lintel"
+        );
+        assert!(
+            head > west - d,
+            "the chain never reached the wall (x = {head:.3})"
+        );
+    }
+
+    // A robot waiting under the lintel and the one that docks to it stay where they
+    // are: the lintel does not carry them out through its far face.
+    let mut docked = Flat::new(
+        &s,
+        &arena,
+        &[(1.52, 0.5, 0.0), (1.52 - d, 0.5, 0.0)],
+        FlatCalibration::built_in(),
+    );
+    docked.dock(1, 0);
+    for _ in 0..(1.0 / dt) as usize {
+        docked.step();
+    }
+    let x = docked.pose(0).position[0];
+    assert!(
+        x < east,
+        "the robot under the lintel was moved to x = {x:.3}"
+    );
 }
 
 #[test]

@@ -6,6 +6,7 @@
 
 use std::sync::Arc;
 
+use snakeswarm_sim::robot::{GenomeRule, Rule};
 use snakeswarm_sim::scenario::ControllerKind;
 use snakeswarm_sim::{Outcome, Scenario, World};
 
@@ -102,4 +103,51 @@ fn one_head_forms_a_snakebot_in_minutes_and_clears_and_no_chain_passes_the_high_
     // moduleImpact branch dissolves the smaller chains into the largest, which
     // then carries the swarm over (docs/hormone.md); what must hold still holds.
     assert_sound(&trials(3), 3);
+}
+
+/// The hole the lintels over the gaps close (docs/hormone.md, "The high walls stop
+/// chains"): the evolved rule shipped as genomes/table3-flat-run04.xml builds a
+/// 6-module Snakebot, short enough to swing round in the 25 cm between two high
+/// walls. With the gaps open to the top it wound through all three on seed
+/// 1000018 and came out at 662 s, six robots inside it.
+#[test]
+fn an_evolved_six_module_snakebot_does_not_wind_through_the_gaps() {
+    let genome = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../genomes/table3-flat-run04.xml"
+    );
+    let rule = Arc::new(GenomeRule::from_file(std::path::Path::new(genome)).unwrap());
+    let scenario = Arc::new(Scenario::corridor());
+    let outcomes: Vec<Outcome> = std::thread::scope(|s| {
+        let runs: Vec<_> = [1000017, 1000018]
+            .map(|seed| {
+                let (scenario, rule) = (scenario.clone(), rule.clone());
+                s.spawn(move || {
+                    let mut w = World::with_rule(scenario, seed, Rule::Custom(rule));
+                    w.run_until(700.0, |_| {});
+                    w.outcome()
+                })
+            })
+            .into_iter()
+            .collect();
+        runs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for o in &outcomes {
+        assert_eq!(
+            o.robots_cleared_in_chain, 0,
+            "seed {}: robots cleared the high walls inside a chain of {}",
+            o.seed, o.max_snakebot_size
+        );
+    }
+    // The Snakebot the test is about did form and reach the walls.
+    assert!(
+        outcomes
+            .iter()
+            .any(|o| o.max_snakebot_size >= 6 && o.max_x > 6.4),
+        "{:?}",
+        outcomes
+            .iter()
+            .map(|o| (o.seed, o.max_snakebot_size, o.max_x))
+            .collect::<Vec<_>>()
+    );
 }

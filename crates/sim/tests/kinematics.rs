@@ -89,6 +89,7 @@ fn ir_rays_report_the_distance_to_a_wall() {
         height: 0.3,
         span: None,
         gaps: vec![],
+        gap_height: None,
     };
     let (s, arena) = open_floor(vec![wall]);
     let r = s.robot.diameter / 2.0;

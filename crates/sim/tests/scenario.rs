@@ -63,6 +63,11 @@ fn impossible_values_name_their_key_path() {
             "arena.walls[2].gaps[0]",
             "low < high",
         ),
+        (
+            ("gap_height = 0.1", "gap_height = 0.05"),
+            "arena.walls[2].gap_height",
+            "between a robot's height",
+        ),
         (("loss = 0.0", "loss = 1.5"), "radio.loss", "at most 1"),
         (
             ("odometry_scale = 1.0061", "odometry_scale = 0.0"),

@@ -139,18 +139,25 @@ fn snakebots_driven_at_the_high_walls_never_get_a_module_past_them() {
     }
 }
 
-/// The wider study behind the third high wall (docs/hormone.md): chains of 2 to
-/// 9 modules from 6 heights round the first gap at 4 headings each, leaving out
-/// starts whose tail would be off the floor (168 in all), 200 s apiece. With two
-/// walls, 7 of the 168 got through. About 2.5 minutes in release: run with
-/// `-- --ignored`.
+/// The wider study behind the high walls' shape (docs/hormone.md): chains of 2
+/// to 9 modules from 6 heights round the first gap at 4 headings each, leaving
+/// out starts whose tail would be off the floor (168 in all), 400 s apiece, two
+/// at a time. Open to the top, the gaps let 6 of the 168 past the second wall;
+/// with their lintels none gets a module past it. About 2.5 minutes in release:
+/// run with `-- --ignored`.
 #[test]
-#[ignore = "slow: 168 crawls of 200 s"]
-fn no_chain_of_two_to_nine_modules_gets_past_the_high_walls_from_168_starts() {
-    let (s, arena, west, east) = high_walls();
+#[ignore = "slow: 168 crawls of 400 s"]
+fn no_chain_of_two_to_nine_modules_gets_past_the_second_high_wall_from_168_starts() {
+    let (s, arena, west, _) = high_walls();
+    let second = arena
+        .obstacles()
+        .iter()
+        .map(|b| b.x_max)
+        .filter(|&x| x > west + 0.2)
+        .fold(f64::INFINITY, f64::min);
     let [y0, y1] = s.arena.walls[0].gaps[0];
     let centre = (y0 + y1) / 2.0;
-    let (mut tried, mut through) = (0, Vec::new());
+    let mut starts = Vec::new();
     for n in 2..=9 {
         for dy in [-0.05, 0.0, 0.1, 0.2, 0.3, 0.45] {
             for heading in [-0.3_f64, -0.1, 0.1, 0.3] {
@@ -158,20 +165,33 @@ fn no_chain_of_two_to_nine_modules_gets_past_the_high_walls_from_168_starts() {
                 let tail_y = y - (n - 1) as f64 * s.robot.diameter * heading.sin();
                 // The tail's centre at least a radius and a centimetre off the side walls.
                 let margin = s.robot.diameter / 2.0 + 0.01;
-                if !(margin..=s.arena.width - margin).contains(&tail_y) {
-                    continue;
-                }
-                tried += 1;
-                if crawl(&s, &arena, n, (west - 0.3, y, heading), 200.0).max_x >= east {
-                    through.push((n, y, heading));
+                if (margin..=s.arena.width - margin).contains(&tail_y) {
+                    starts.push((n, y, heading));
                 }
             }
         }
     }
-    assert_eq!(tried, 168);
+    assert_eq!(starts.len(), 168);
+    let next = std::sync::Mutex::new(starts.into_iter());
+    let through = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..2 {
+            scope.spawn(|| {
+                loop {
+                    let start = next.lock().unwrap().next();
+                    let Some((n, y, heading)) = start else { break };
+                    let c = crawl(&s, &arena, n, (west - 0.3, y, heading), 400.0);
+                    if c.max_x >= second {
+                        through.lock().unwrap().push((n, y, heading));
+                    }
+                }
+            });
+        }
+    });
+    let through = through.into_inner().unwrap();
     assert!(
         through.is_empty(),
-        "chains (modules, y, heading) that got past the high walls: {through:?}"
+        "chains (modules, y, heading) that got past the second high wall: {through:?}"
     );
 }
 
@@ -185,6 +205,7 @@ fn the_yaw_between_docked_modules_stays_under_five_degrees_while_the_gait_runs_i
         height: 0.3,
         span: None,
         gaps: vec![],
+        gap_height: None,
     };
     let (s, arena) = common::floor(2.5, 1.0, vec![wall]);
     for (n, heading, y) in [

@@ -257,8 +257,11 @@ class Viewer {
     });
     for (const b of h.walls) {
       ctx.fillStyle = WALL_COLOURS[b.kind] || "#888";
+      // A lintel over a gap is drawn see-through: robots pass under it.
+      ctx.globalAlpha = b.bottom > 0 ? 0.35 : 1;
       ctx.fillRect(this.px(b.x_min), this.topY(b.y_max), (b.x_max - b.x_min) * this.scale, (b.y_max - b.y_min) * this.scale);
     }
+    ctx.globalAlpha = 1;
     this.drawCleared(ctx, this.top.y0, this.top.y1);
     this.drawLinks(ctx, robots, (r) => [this.px(r.x), this.topY(r.y)]);
     const radius = (h.diameter / 2) * this.scale;
@@ -273,7 +276,8 @@ class Viewer {
     for (const b of h.walls) {
       if (b.kind === "side") continue;
       ctx.fillStyle = WALL_COLOURS[b.kind] || "#888";
-      ctx.fillRect(this.px(b.x_min), this.sideY(b.height), (b.x_max - b.x_min) * this.scale, b.height * Z_EXAGGERATION * this.scale);
+      const bottom = b.bottom || 0;
+      ctx.fillRect(this.px(b.x_min), this.sideY(b.height), (b.x_max - b.x_min) * this.scale, (b.height - bottom) * Z_EXAGGERATION * this.scale);
     }
     this.drawCleared(ctx, this.side.y0, this.side.ground);
     this.drawLinks(ctx, robots, (r) => [this.px(r.x), this.sideY(r.z)]);

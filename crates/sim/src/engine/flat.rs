@@ -11,7 +11,9 @@
 //!   runs, at the speed the 3D gait gives a chain of its length;
 //! - a low wall stops single robots and chains too short to climb it; a chain
 //!   that can climb it passes after being held at it for the time the 3D
-//!   climbing table gives for its length and the wall's height.
+//!   climbing table gives for its length and the wall's height;
+//! - a lintel over a gap lets single robots under and stops a chain's modules,
+//!   whose gait lifts them into it in 3D.
 //!
 //! The wheel response, speeds and climbing times are a [`FlatCalibration`],
 //! measured in 3D.
@@ -227,6 +229,8 @@ struct Hold {
 pub struct Flat {
     discs: Vec<Disc>,
     walls: Vec<WallBox>,
+    /// The footprints of the lintels over gaps, which only chains meet.
+    lintels: Vec<WallBox>,
     radius: f64,
     track: f64,
     dt: f64,
@@ -300,6 +304,7 @@ impl Flat {
                 })
                 .collect(),
             walls: arena.walls.clone(),
+            lintels: arena.lintels.iter().map(|l| l.footprint).collect(),
             radius: r.diameter / 2.0,
             track: r.wheel_track,
             dt: scenario.physics.control_step,
@@ -522,6 +527,23 @@ impl Flat {
                         }
                         let wall = self.walls[w];
                         if let Some(p) = self.wall_push(self.discs[m].x, self.discs[m].y, &wall) {
+                            deepest = deepest.max(p[0].hypot(p[1]));
+                            self.shift(chain, p, 1.0);
+                        }
+                    }
+                    if chain.len() < 2 {
+                        continue;
+                    }
+                    for l in 0..self.lintels.len() {
+                        let lintel = self.lintels[l];
+                        let (x, y) = (self.discs[m].x, self.discs[m].y);
+                        // A module that docked while under the lintel is let out the
+                        // way it likes; pushed out through the nearest face, it was
+                        // carried through the wall whenever that face was the far one.
+                        if lintel.contains(x, y) {
+                            continue;
+                        }
+                        if let Some(p) = self.wall_push(x, y, &lintel) {
                             deepest = deepest.max(p[0].hypot(p[1]));
                             self.shift(chain, p, 1.0);
                         }

@@ -5,7 +5,7 @@
 use rapier3d::prelude::*;
 
 use super::{Connector, Engine, Pose};
-use crate::arena::Arena;
+use crate::arena::{Arena, WallBox};
 use crate::scenario::{Scenario, WheelModel};
 
 // Collision groups: wheels touch only the fixed world, so a robot's wheels never
@@ -79,21 +79,22 @@ impl Rapier3d {
         let floor = ColliderBuilder::cuboid(l / 2.0 + 1.0, w / 2.0 + 1.0, 0.05)
             .translation(Vec3::new(l / 2.0, w / 2.0, -0.05));
         world.insert_collider(fixed(floor), Some(ground));
-        for b in &arena.walls {
+        let solid = |b: &WallBox, bottom: f64| {
             let half = Vec3::new(
                 (b.x_max - b.x_min) as f32 / 2.0,
                 (b.y_max - b.y_min) as f32 / 2.0,
-                b.height as f32 / 2.0,
+                (b.height - bottom) as f32 / 2.0,
             );
             let centre = Vec3::new(
                 (b.x_min + b.x_max) as f32 / 2.0,
                 (b.y_min + b.y_max) as f32 / 2.0,
-                half.z,
+                bottom as f32 + half.z,
             );
-            world.insert_collider(
-                fixed(ColliderBuilder::cuboid(half.x, half.y, half.z).translation(centre)),
-                Some(ground),
-            );
+            fixed(ColliderBuilder::cuboid(half.x, half.y, half.z).translation(centre))
+        };
+        let lintels = arena.lintels.iter().map(|l| (&l.footprint, l.bottom));
+        for (b, bottom) in arena.walls.iter().map(|b| (b, 0.0)).chain(lintels) {
+            world.insert_collider(solid(b, bottom), Some(ground));
         }
 
         let shell_radius = (r.diameter / 2.0) as f32;

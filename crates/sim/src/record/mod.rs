@@ -32,17 +32,19 @@ fn heat_map(nx: usize, ny: usize, cell: f32, values: Vec<f32>, wall: Vec<bool>) 
     }
 }
 
-/// The arena's walls as snapshots draw them.
+/// The arena's walls and lintels as snapshots draw them.
 fn walls(arena: &Arena) -> Vec<WallBox> {
-    arena
-        .walls
-        .iter()
-        .map(|w| WallBox {
+    let walls = arena.walls.iter().map(|w| (w, 0.0));
+    let lintels = arena.lintels.iter().map(|l| (&l.footprint, l.bottom));
+    walls
+        .chain(lintels)
+        .map(|(w, bottom)| WallBox {
             x_min: w.x_min as f32,
             x_max: w.x_max as f32,
             y_min: w.y_min as f32,
             y_max: w.y_max as f32,
             height: w.height as f32,
+            bottom: bottom as f32,
             kind: match w.kind {
                 BoxKind::Side => WallKind::Side,
                 BoxKind::Low => WallKind::Low,

@@ -39,6 +39,11 @@ pub struct WallBox {
     pub y_max: f32,
     /// Height above the floor.
     pub height: f32,
+    /// Height of its underside: 0 for a wall, above the floor for a lintel over
+    /// a gap, which the top view draws see-through (replays written before
+    /// lintels had none).
+    #[serde(default)]
+    pub bottom: f32,
     /// What the wall is, for colouring.
     pub kind: WallKind,
 }
@@ -708,7 +713,15 @@ fn draw_top_view(pm: &mut Pixmap, scene: &SnapshotScene, lay: &Layout) {
         // Thin walls must not vanish at whole-corridor scale.
         let (l, r) = widen(l, r, 2.0);
         let (t, b) = widen(t, b, 2.0);
-        fill_box(pm, [l, t, r, b], wall_colour(wall.kind), 255, Some(strict));
+        // A lintel is drawn see-through: robots pass under it.
+        let alpha = if wall.bottom > 0.0 { 90 } else { 255 };
+        fill_box(
+            pm,
+            [l, t, r, b],
+            wall_colour(wall.kind),
+            alpha,
+            Some(strict),
+        );
     }
 
     for &(x, y, visited) in &scene.checkpoints {
@@ -993,7 +1006,7 @@ fn draw_side_view(pm: &mut Pixmap, scene: &SnapshotScene, lay: &Layout) {
                 continue;
             }
             let (l, t) = lay.side_px(wall.x_min, wall.height.min(lay.z_max));
-            let (r, b) = lay.side_px(wall.x_max, 0.0);
+            let (r, b) = lay.side_px(wall.x_max, wall.bottom.min(lay.z_max));
             let (l, r) = widen(l, r, 2.0);
             fill_box(pm, [l, t, r, b], wall_colour(kind), 235, Some(&mask));
         }
@@ -1405,6 +1418,7 @@ mod tests {
             y_min: 0.0,
             y_max: 1.0,
             height: 0.04,
+            bottom: 0.0,
             kind: WallKind::Low,
         });
         sc.walls.push(WallBox {
@@ -1413,6 +1427,7 @@ mod tests {
             y_min: 0.0,
             y_max: 0.4,
             height: 0.3,
+            bottom: 0.0,
             kind: WallKind::High,
         });
         for i in 0..6 {
@@ -1525,6 +1540,7 @@ mod tests {
             y_min: 0.0,
             y_max: f32::INFINITY,
             height: f32::NAN,
+            bottom: 0.0,
             kind: WallKind::Side,
         });
         sc.checkpoints.push((f32::NAN, 0.5, false));
@@ -1554,6 +1570,7 @@ mod tests {
             y_min: 0.2,
             y_max: 0.3,
             height: 1e30,
+            bottom: 0.0,
             kind: WallKind::High,
         });
         sc.checkpoints.push((1e30, 1e30, true));

@@ -169,6 +169,11 @@ pub struct WallSpec {
     /// Openings in the wall as y ranges, metres.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub gaps: Vec<[f64; 2]>,
+    /// Clear height of the gaps, metres: above it the wall closes over them, as
+    /// a lintel over a doorway. A single robot rolls under; the arches of a
+    /// crawling Snakebot's gait stand taller. Absent: the gaps are open to the top.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gap_height: Option<f64>,
 }
 
 /// The rectangle the robots start in.

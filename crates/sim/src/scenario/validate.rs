@@ -151,6 +151,20 @@ impl Scenario {
                     "a high wall must be taller than a robot",
                 ));
             }
+            if let Some(h) = w.gap_height {
+                if w.gaps.is_empty() {
+                    return Err(invalid(p("gap_height"), "the wall has no gaps"));
+                }
+                if !(h.is_finite() && h > self.robot.diameter && h < w.height) {
+                    return Err(invalid(
+                        p("gap_height"),
+                        format!(
+                            "must lie between a robot's height ({}) and the wall's ({}), is {h}",
+                            self.robot.diameter, w.height
+                        ),
+                    ));
+                }
+            }
         }
 
         let r = &self.robot;

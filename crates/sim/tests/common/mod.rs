@@ -29,6 +29,7 @@ pub fn low_wall(x: f64, height: f64) -> WallSpec {
         height,
         span: None,
         gaps: vec![],
+        gap_height: None,
     }
 }
 
