@@ -65,7 +65,7 @@ fn impossible_values_name_their_key_path() {
         ),
         (
             ("gap_height = 0.1", "gap_height = 0.05"),
-            "arena.walls[2].gap_height",
+            "arena.walls[3].gap_height",
             "between a robot's height",
         ),
         (("loss = 0.0", "loss = 1.5"), "radio.loss", "at most 1"),
