@@ -170,9 +170,9 @@ fn a_lintel_lets_a_lone_robot_under_and_stops_a_chain() {
         gaps: vec![[0.4, 0.6]],
         gap_height: Some(0.1),
     };
+    let [west, east] = [-1.0, 1.0].map(|side| wall.x + side * wall.thickness / 2.0);
     let (mut s, arena) = common::floor(3.0, 1.0, vec![wall]);
     s.engine = EngineKind::Flat;
-    let [west, east] = [1.45, 1.55];
     let dt = s.physics.control_step;
     let d = s.robot.diameter;
     for y in [0.47, 0.5, 0.53] {

@@ -118,20 +118,10 @@ fn an_evolved_six_module_snakebot_does_not_wind_through_the_gaps() {
     );
     let rule = Arc::new(GenomeRule::from_file(std::path::Path::new(genome)).unwrap());
     let scenario = Arc::new(Scenario::corridor());
-    let outcomes: Vec<Outcome> = std::thread::scope(|s| {
-        let runs: Vec<_> = [1000017, 1000018]
-            .map(|seed| {
-                let (scenario, rule) = (scenario.clone(), rule.clone());
-                s.spawn(move || {
-                    let mut w = World::with_rule(scenario, seed, Rule::Custom(rule));
-                    w.run_until(700.0, |_| {});
-                    w.outcome()
-                })
-            })
-            .into_iter()
-            .collect();
-        runs.into_iter().map(|h| h.join().unwrap()).collect()
+    let worlds = common::worlds(&[1000017, 1000018], 700.0, |seed| {
+        World::with_rule(scenario.clone(), seed, Rule::Custom(rule.clone()))
     });
+    let outcomes: Vec<Outcome> = worlds.iter().map(World::outcome).collect();
     for o in &outcomes {
         assert_eq!(
             o.robots_cleared_in_chain, 0,

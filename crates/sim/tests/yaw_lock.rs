@@ -149,12 +149,8 @@ fn snakebots_driven_at_the_high_walls_never_get_a_module_past_them() {
 #[ignore = "slow: 168 crawls of 400 s"]
 fn no_chain_of_two_to_nine_modules_gets_past_the_second_high_wall_from_168_starts() {
     let (s, arena, west, _) = high_walls();
-    let second = arena
-        .obstacles()
-        .iter()
-        .map(|b| b.x_max)
-        .filter(|&x| x > west + 0.2)
-        .fold(f64::INFINITY, f64::min);
+    let second = &s.arena.walls[1];
+    let second = second.x + second.thickness / 2.0;
     let [y0, y1] = s.arena.walls[0].gaps[0];
     let centre = (y0 + y1) / 2.0;
     let mut starts = Vec::new();

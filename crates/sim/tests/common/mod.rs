@@ -54,16 +54,27 @@ pub fn trials(
     seeds: &[u64],
     seconds: f64,
 ) -> Vec<snakeswarm_sim::World> {
+    worlds(seeds, seconds, |seed| {
+        snakeswarm_sim::World::with_controller(scenario.clone(), seed, controller)
+    })
+}
+
+/// Runs the world `build` makes for each seed for `seconds`, two at a time, and
+/// returns them in seed order.
+pub fn worlds(
+    seeds: &[u64],
+    seconds: f64,
+    build: impl Fn(u64) -> snakeswarm_sim::World + Sync,
+) -> Vec<snakeswarm_sim::World> {
     let mut worlds = Vec::new();
     for pair in seeds.chunks(2) {
         std::thread::scope(|s| {
             let runs: Vec<_> = pair
                 .iter()
                 .map(|&seed| {
-                    let scenario = scenario.clone();
+                    let build = &build;
                     s.spawn(move || {
-                        let mut w =
-                            snakeswarm_sim::World::with_controller(scenario, seed, controller);
+                        let mut w = build(seed);
                         w.run_until(seconds, |_| {});
                         w
                     })
