@@ -32,7 +32,8 @@ const MAX_CONTACT_SWEEPS: usize = 32;
 const CONTACT_TOLERANCE: f64 = 1e-4;
 
 /// Up to this many discs, a ray gathers its candidates by looking at every disc
-/// rather than through the grid.
+/// rather than through the grid, and the grid sorts its discs rather than
+/// linking them by bin.
 const SCAN_ALL_UP_TO: usize = 64;
 
 /// What the flat engine takes from 3D: a crawling Snakebot's speed by length, and
@@ -693,18 +694,31 @@ fn ray_box(x: f64, y: f64, c: f64, s: f64, b: &WallBox) -> Option<f64> {
     (t0 <= t1).then_some(t0)
 }
 
-/// Discs binned by a square grid over the arena and sorted by bin, so that
-/// contacts and rays look only at neighbours. Sorting costs n log n for n discs,
-/// whatever the arena's size.
+/// Discs binned by a square grid over the arena, so that contacts and rays look
+/// only at neighbours. Either way the discs come out in bin order, and by disc
+/// within a bin, which fixes the order in which contacts are resolved. A small
+/// swarm sorts its discs by bin (n log n, whatever the arena's size); a large one
+/// links each bin's discs into a list (n), which spares the searches that a
+/// sorted list needs for each neighbourhood.
 #[derive(Clone, Debug, Default)]
 struct Grid {
     cell: f64,
     origin: [f64; 2],
     size: [usize; 2],
-    /// `bin << 32 | disc` for every disc, sorted: in bin order, and by disc
-    /// within a bin.
+    /// Whether the discs are linked by bin (a large swarm) rather than sorted.
+    linked: bool,
+    /// Small swarms: `bin << 32 | disc` for every disc, sorted.
     sorted: Vec<u64>,
+    /// Large swarms: each bin's first disc, each disc's next in its bin
+    /// ([`NONE`] ends a list), and the bins that hold any, to be emptied at the
+    /// next rebuild without touching the rest.
+    first: Vec<u32>,
+    next: Vec<u32>,
+    filled: Vec<u32>,
 }
+
+/// The end of a bin's list of discs.
+const NONE: u32 = u32::MAX;
 
 impl Grid {
     /// An empty grid of `cell`-metre bins covering `[x0, x1] x [y0, y1]`.
@@ -715,7 +729,7 @@ impl Grid {
             cell,
             origin: [x0, y0],
             size: [nx, ny],
-            sorted: Vec::new(),
+            ..Self::default()
         }
     }
 
@@ -729,32 +743,92 @@ impl Grid {
         )
     }
 
-    fn rebuild(&mut self, discs: &[Disc]) {
-        self.sorted.clear();
-        for (k, d) in discs.iter().enumerate() {
-            let (i, j) = self.bin(d.x, d.y);
-            self.sorted
-                .push(((j * self.size[0] + i) as u64) << 32 | k as u64);
-        }
-        self.sorted.sort_unstable();
+    fn index(&self, x: f64, y: f64) -> usize {
+        let (i, j) = self.bin(x, y);
+        j * self.size[0] + i
     }
 
-    /// Discs in the bins within `reach` bins of `(x, y)`.
+    fn rebuild(&mut self, discs: &[Disc]) {
+        self.rebuild_as(discs, discs.len() > SCAN_ALL_UP_TO);
+    }
+
+    fn rebuild_as(&mut self, discs: &[Disc], linked: bool) {
+        self.sorted.clear();
+        self.linked = linked;
+        if !linked {
+            for (k, d) in discs.iter().enumerate() {
+                self.sorted
+                    .push((self.index(d.x, d.y) as u64) << 32 | k as u64);
+            }
+            self.sorted.sort_unstable();
+            return;
+        }
+        if self.first.is_empty() {
+            self.first = vec![NONE; self.size[0] * self.size[1]];
+        }
+        for &b in &self.filled {
+            self.first[b as usize] = NONE;
+        }
+        self.filled.clear();
+        self.next.clear();
+        self.next.resize(discs.len(), NONE);
+        // Pushed on the front of their bin's list from the last disc back, so that
+        // each list runs by disc.
+        for (k, d) in discs.iter().enumerate().rev() {
+            let b = self.index(d.x, d.y);
+            if self.first[b] == NONE {
+                self.filled.push(b as u32);
+            }
+            self.next[k] = self.first[b];
+            self.first[b] = k as u32;
+        }
+    }
+
+    /// Discs in the bins within `reach` bins of `(x, y)`, in bin order and by disc
+    /// within a bin.
     fn near(&self, x: f64, y: f64, reach: usize) -> impl Iterator<Item = usize> + '_ {
         let (i, j) = self.bin(x, y);
         let (nx, ny) = (self.size[0], self.size[1]);
         let rows = j.saturating_sub(reach)..=(j + reach).min(ny - 1);
         let (c0, c1) = (i.saturating_sub(reach), (i + reach).min(nx - 1));
+        let linked = self.linked;
         rows.flat_map(move |row| {
-            // Keys of the bins lo..=hi lie in [lo << 32, (hi + 1) << 32).
-            let (lo, end) = (
-                ((row * nx + c0) as u64) << 32,
-                ((row * nx + c1 + 1) as u64) << 32,
-            );
-            let a = self.sorted.partition_point(|&key| key < lo);
-            let z = self.sorted.partition_point(|&key| key < end);
-            self.sorted[a..z].iter().map(|&key| key as u32 as usize)
+            let (lo, end) = (row * nx + c0, row * nx + c1 + 1);
+            if linked {
+                let mut bins = lo..end;
+                let mut at = NONE;
+                Either::Linked(std::iter::from_fn(move || {
+                    while at == NONE {
+                        at = self.first[bins.next()?];
+                    }
+                    let k = at;
+                    at = self.next[k as usize];
+                    Some(k as usize)
+                }))
+            } else {
+                // Keys of the bins lo..end lie in [lo << 32, end << 32).
+                let a = self.sorted.partition_point(|&key| key < (lo as u64) << 32);
+                let z = self.sorted.partition_point(|&key| key < (end as u64) << 32);
+                Either::Sorted(self.sorted[a..z].iter().map(|&key| key as u32 as usize))
+            }
         })
+    }
+}
+
+/// One of the grid's two ways of listing a run of bins.
+enum Either<A, B> {
+    Linked(A),
+    Sorted(B),
+}
+
+impl<A: Iterator<Item = usize>, B: Iterator<Item = usize>> Iterator for Either<A, B> {
+    type Item = usize;
+
+    fn next(&mut self) -> Option<usize> {
+        match self {
+            Either::Linked(a) => a.next(),
+            Either::Sorted(b) => b.next(),
+        }
     }
 }
 
@@ -923,5 +997,64 @@ impl Engine for Flat {
         };
         let d = &self.discs[i];
         [d.x + k * c, d.y + k * s, self.radius]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn disc_at(x: f64, y: f64) -> Disc {
+        Disc {
+            x,
+            y,
+            heading: 0.0,
+            dir: [1.0, 0.0],
+            command: (0.0, 0.0),
+            rim: (0.0, 0.0),
+            before: (x, y, 0.0, [1.0, 0.0]),
+            measured: (0.0, 0.0),
+            forward: 0.0,
+            pitch: 0.0,
+            front: None,
+            rear: None,
+            passing: None,
+        }
+    }
+
+    /// Contacts are resolved in the order `near` lists the discs, so both ways of
+    /// binning must list them alike, or a large swarm would move differently.
+    #[test]
+    fn linked_and_sorted_grids_list_the_same_discs_in_the_same_order() {
+        let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        // Crowded bins, empty ones, and discs off the grid's edges (clamped).
+        let discs: Vec<Disc> = (0..300)
+            .map(|_| disc_at(uniform(-1.5, 4.5), uniform(-1.5, 2.5)))
+            .collect();
+        let elsewhere: Vec<Disc> = (0..100)
+            .map(|_| disc_at(uniform(-1.5, 4.5), uniform(-1.5, 2.5)))
+            .collect();
+        let mut sorted = Grid::new(0.07, (-1.0, 4.0), (-1.0, 2.0));
+        let mut linked = sorted.clone();
+        sorted.rebuild_as(&discs, false);
+        // Built first from other places, so that the bins left over must be emptied.
+        linked.rebuild_as(&elsewhere, true);
+        linked.rebuild_as(&discs, true);
+        for _ in 0..500 {
+            let (x, y) = (uniform(-1.5, 4.5), uniform(-1.5, 2.5));
+            for reach in [1, 2] {
+                let a: Vec<usize> = sorted.near(x, y, reach).collect();
+                let b: Vec<usize> = linked.near(x, y, reach).collect();
+                assert_eq!(a, b, "at ({x}, {y}), reach {reach}");
+            }
+        }
+        let everything: Vec<usize> = linked.near(1.5, 0.5, 200).collect();
+        assert_eq!(everything.len(), discs.len(), "every disc is in some bin");
     }
 }
