@@ -73,7 +73,7 @@ pub fn climb(base: &Scenario, length: usize, height: f64, seed: u64, seconds: f6
         .map(|k| (HEAD_X - k as f64 * d, y0, rng.random_range(-0.03..0.03)))
         .collect();
     let phase = rng.random_range(0.0..std::f64::consts::TAU);
-    let mut physics = Bodies::new(&s, &arena, &starts);
+    let mut physics = Bodies::new(&s, &arena, &starts, seed);
     for k in 1..length {
         physics.dock(k, k - 1);
     }

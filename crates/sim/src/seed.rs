@@ -23,4 +23,6 @@ pub mod stream {
     pub const BRAIN: u64 = 2 << 40;
     /// Message loss.
     pub const RADIO: u64 = 3 << 40;
+    /// The flat engine's noise (`physics.flat_noise`).
+    pub const FLAT_NOISE: u64 = 4 << 40;
 }

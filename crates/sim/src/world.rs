@@ -90,7 +90,7 @@ impl World {
             rule.unwrap_or_else(|| Rule::Algorithm1(Algorithm1::from_spec(&scenario.hormone)));
         let arena = Arena::new(&scenario);
         let starts = start_poses(&scenario, seed);
-        let bodies = Bodies::new(&scenario, &arena, &starts);
+        let bodies = Bodies::new(&scenario, &arena, &starts, seed);
         let pheromone = PheromoneGrid::new(&scenario.pheromone, &arena, scenario.wall_clearance());
         let n = starts.len();
         // The assemble controller's fixed rule: the robot nearest the middle of the

@@ -156,6 +156,51 @@ fn flat_docks_are_rigid_and_low_walls_stop_short_chains() {
     }
 }
 
+/// With `physics.flat_noise`, how long a Snakebot takes to get over a low wall
+/// varies from trial to trial, the same for the same seed; without it, every
+/// trial takes the calibrated time.
+#[test]
+fn flat_noise_varies_a_climb_by_the_seed() {
+    let (mut s, arena) = common::floor(3.0, 1.0, vec![common::low_wall(1.5, 0.05)]);
+    s.engine = EngineKind::Flat;
+    let (n, d, dt) = (15, s.robot.diameter, s.physics.control_step);
+    let over = |noise: Option<u64>| -> f64 {
+        let starts: Vec<_> = (0..n).map(|k| (1.4 - k as f64 * d, 0.5, 0.0)).collect();
+        let flat = Flat::new(&s, &arena, &starts, FlatCalibration::built_in());
+        let mut flat = match noise {
+            Some(seed) => flat.with_noise(0.5, seed),
+            None => flat,
+        };
+        for k in 1..n {
+            flat.dock(k, k - 1);
+        }
+        let wall = arena.walls.last().unwrap().x_max;
+        for step in 0..(60.0 / dt) as usize {
+            crawl(&mut flat, &s, step as f64 * dt, n, |k| (k, n));
+            flat.step();
+            if (0..n).all(|k| flat.pose(k).position[0] > wall) {
+                return step as f64 * dt;
+            }
+        }
+        panic!("15 modules never got over a 5 cm wall (noise seed {noise:?})");
+    };
+    let exact = over(None);
+    let noisy: Vec<f64> = (1..=6).map(|seed| over(Some(seed))).collect();
+    assert_eq!(over(Some(3)), noisy[2], "the same seed climbed differently");
+    let (lo, hi) = noisy.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &t| {
+        (lo.min(t), hi.max(t))
+    });
+    assert!(
+        hi - lo > 1.0,
+        "six seeds all got over within {:.2} s of each other: {noisy:?}",
+        hi - lo
+    );
+    assert!(
+        lo < exact && exact < hi,
+        "the calibrated climb ({exact:.2} s) is not among the noisy ones: {noisy:?}"
+    );
+}
+
 /// A lintel over a high wall's gap lets a lone disc drive under it and stops a
 /// crawling chain lined up with the same gap, from three lines across it; a chain
 /// that docked under it is not carried through the wall.

@@ -70,6 +70,11 @@ fn impossible_values_name_their_key_path() {
         ),
         (("loss = 0.0", "loss = 1.5"), "radio.loss", "at most 1"),
         (
+            ("flat_noise = 0.0", "flat_noise = 1.0"),
+            "physics.flat_noise",
+            "below 1",
+        ),
+        (
             ("odometry_scale = 1.0061", "odometry_scale = 0.0"),
             "robot.odometry_scale",
             "between 0.5 and 2",

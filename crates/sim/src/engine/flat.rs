@@ -18,6 +18,8 @@
 //! The wheel response, speeds and climbing times are a [`FlatCalibration`],
 //! measured in 3D.
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use smallvec::SmallVec;
 
@@ -218,12 +220,27 @@ struct Disc {
     passing: Option<(usize, bool)>,
 }
 
-/// A chain held at a low wall: since when, and by which wall.
+/// A chain held at a low wall: since when, by which wall, and the factor its
+/// calibrated hold is scaled by (1 without noise).
 #[derive(Clone, Copy, Debug)]
 struct Hold {
     head: usize,
     wall: usize,
     since: f64,
+    factor: f64,
+}
+
+/// `physics.flat_noise`: the spread of the factors, and where they are drawn from.
+#[derive(Clone, Debug)]
+struct Noise {
+    spread: f64,
+    rng: ChaCha8Rng,
+}
+
+impl Noise {
+    fn factor(&mut self) -> f64 {
+        1.0 + self.spread * self.rng.random_range(-1.0..1.0)
+    }
 }
 
 /// The flat state of one trial.
@@ -245,6 +262,10 @@ pub struct Flat {
     /// step: the calibrated lag's exact step response.
     wheel_follow: f64,
     holds: Vec<Hold>,
+    /// Noise on the calibrated holds and speed, when the scenario asks for it.
+    noise: Option<Noise>,
+    /// This trial's factor on the calibrated crawling speed.
+    speed_factor: f64,
     /// The discs binned as they stand after the last step, for the rays.
     grid: Grid,
     /// This step's bodies, in a buffer kept from step to step.
@@ -321,6 +342,8 @@ impl Flat {
             },
             calibration,
             holds: Vec::new(),
+            noise: None,
+            speed_factor: 1.0,
             bodies: Bodies::default(),
             grid: Grid::default(),
         };
@@ -333,6 +356,19 @@ impl Flat {
         );
         flat.grid.rebuild(&flat.discs);
         flat
+    }
+
+    /// Scales each chain's hold at a low wall, and this trial's crawling speed, by
+    /// factors from `1 - spread` to `1 + spread`, drawn from `seed`
+    /// (`physics.flat_noise`).
+    pub fn with_noise(mut self, spread: f64, seed: u64) -> Self {
+        let mut noise = Noise {
+            spread,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        };
+        self.speed_factor = noise.factor();
+        self.noise = Some(noise);
+        self
     }
 
     fn dir(&self, i: usize) -> [f64; 2] {
@@ -395,7 +431,7 @@ impl Flat {
         };
         let v = forward * forward_scale
             + if self.crawling(chain) {
-                self.calibration.speed(n)
+                self.calibration.speed(n) * self.speed_factor
             } else {
                 0.0
             };
@@ -594,13 +630,13 @@ impl Flat {
             }) else {
                 continue;
             };
-            let since = self
-                .holds
-                .iter()
-                .find(|h| h.head == head && h.wall == w)
-                .map_or(self.time, |h| h.since);
+            let held = self.holds.iter().find(|h| h.head == head && h.wall == w);
+            let (since, factor) = match held {
+                Some(h) => (h.since, h.factor),
+                None => (self.time, self.noise.as_mut().map_or(1.0, Noise::factor)),
+            };
             match self.calibration.hold(chain.len(), self.walls[w].height) {
-                Some(hold) if self.time - since >= hold => {
+                Some(hold) if self.time - since >= hold * factor => {
                     let middle = (self.walls[w].x_min + self.walls[w].x_max) / 2.0;
                     for &m in chain {
                         self.discs[m].passing = Some((w, self.discs[m].x < middle));
@@ -610,6 +646,7 @@ impl Flat {
                     head,
                     wall: w,
                     since,
+                    factor,
                 }),
             }
         }

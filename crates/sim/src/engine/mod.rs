@@ -150,8 +150,8 @@ pub enum Bodies {
 
 impl Bodies {
     /// Builds the scenario's engine over `arena`, one robot at each start pose
-    /// `(x, y, heading)`.
-    pub fn new(scenario: &Scenario, arena: &Arena, starts: &[(f64, f64, f64)]) -> Self {
+    /// `(x, y, heading)`, for the trial of `seed`.
+    pub fn new(scenario: &Scenario, arena: &Arena, starts: &[(f64, f64, f64)], seed: u64) -> Self {
         match scenario.engine {
             EngineKind::ThreeD => Bodies::ThreeD(Box::new(Rapier3d::new(scenario, arena, starts))),
             EngineKind::Flat => {
@@ -159,7 +159,17 @@ impl Bodies {
                     .flat
                     .clone()
                     .unwrap_or_else(FlatCalibration::built_in);
-                Bodies::Flat(Box::new(Flat::new(scenario, arena, starts, calibration)))
+                let flat = Flat::new(scenario, arena, starts, calibration);
+                let noise = scenario.physics.flat_noise;
+                let flat = if noise > 0.0 {
+                    flat.with_noise(
+                        noise,
+                        crate::seed::derive(seed, crate::seed::stream::FLAT_NOISE),
+                    )
+                } else {
+                    flat
+                };
+                Bodies::Flat(Box::new(flat))
             }
         }
     }

@@ -268,6 +268,14 @@ pub struct PhysicsSpec {
     /// How the 3D engine models a robot's wheels (`"bodies"` by default).
     #[serde(default)]
     pub wheels: WheelModel,
+    /// The flat engine's noise on what it takes from 3D, as a fraction: each
+    /// chain's hold at a low wall, and each trial's Snakebot crawling speed, is
+    /// the calibrated value times a factor drawn evenly from `1 - flat_noise` to
+    /// `1 + flat_noise`, from the trial's seed. So that a rule evolved on the flat
+    /// engine cannot count on their exact values (Jakobi's implementation noise);
+    /// 0, the default, keeps them exact.
+    #[serde(default)]
+    pub flat_noise: f64,
 }
 
 /// How the 3D engine models a robot's two wheels.
