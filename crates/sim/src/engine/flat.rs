@@ -16,7 +16,8 @@
 //!   whose gait lifts them into it in 3D.
 //!
 //! The wheel response, speeds and climbing times are a [`FlatCalibration`],
-//! measured in 3D.
+//! measured in 3D; `physics.flat_noise` varies the last two from trial to trial
+//! ([`Flat::with_noise`]).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
