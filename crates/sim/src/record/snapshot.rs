@@ -2,7 +2,7 @@
 //! elevation, with a title line and a legend.
 //!
 //! Everything is drawn with tiny-skia, and labelled in the font embedded by
-//! [`text`](super::text), so that snapshots look identical on every machine and need
+//! `record::text`, so that snapshots look identical on every machine and need
 //! no system fonts or libraries.
 //! The scene is plain data ([`SnapshotScene`]) so it can be built from a live world
 //! or from a replay alike.
