@@ -221,6 +221,28 @@ struct Disc {
     passing: Option<(usize, bool)>,
 }
 
+impl Disc {
+    /// A disc at rest at `(x, y)`, facing `heading`, docked to nothing.
+    fn at(x: f64, y: f64, heading: f64) -> Self {
+        let dir = [heading.cos(), heading.sin()];
+        Disc {
+            x,
+            y,
+            heading,
+            dir,
+            command: (0.0, 0.0),
+            rim: (0.0, 0.0),
+            before: (x, y, heading, dir),
+            measured: (0.0, 0.0),
+            forward: 0.0,
+            pitch: 0.0,
+            front: None,
+            rear: None,
+            passing: None,
+        }
+    }
+}
+
 /// A chain held at a low wall: since when, by which wall, and the factor its
 /// calibrated hold is scaled by (1 without noise).
 #[derive(Clone, Copy, Debug)]
@@ -307,24 +329,7 @@ impl Flat {
         let mut flat = Self {
             discs: starts
                 .iter()
-                .map(|&(x, y, heading)| {
-                    let dir = [heading.cos(), heading.sin()];
-                    Disc {
-                        x,
-                        y,
-                        heading,
-                        dir,
-                        command: (0.0, 0.0),
-                        rim: (0.0, 0.0),
-                        before: (x, y, heading, dir),
-                        measured: (0.0, 0.0),
-                        forward: 0.0,
-                        pitch: 0.0,
-                        front: None,
-                        rear: None,
-                        passing: None,
-                    }
-                })
+                .map(|&(x, y, heading)| Disc::at(x, y, heading))
                 .collect(),
             walls: arena.walls.clone(),
             lintels: arena.lintels.iter().map(|l| l.footprint).collect(),
@@ -1042,24 +1047,6 @@ impl Engine for Flat {
 mod tests {
     use super::*;
 
-    fn disc_at(x: f64, y: f64) -> Disc {
-        Disc {
-            x,
-            y,
-            heading: 0.0,
-            dir: [1.0, 0.0],
-            command: (0.0, 0.0),
-            rim: (0.0, 0.0),
-            before: (x, y, 0.0, [1.0, 0.0]),
-            measured: (0.0, 0.0),
-            forward: 0.0,
-            pitch: 0.0,
-            front: None,
-            rear: None,
-            passing: None,
-        }
-    }
-
     /// Contacts are resolved in the order `near` lists the discs, so both ways of
     /// binning must list them alike, or a large swarm would move differently.
     #[test]
@@ -1073,10 +1060,10 @@ mod tests {
         };
         // Crowded bins, empty ones, and discs off the grid's edges (clamped).
         let discs: Vec<Disc> = (0..300)
-            .map(|_| disc_at(uniform(-1.5, 4.5), uniform(-1.5, 2.5)))
+            .map(|_| Disc::at(uniform(-1.5, 4.5), uniform(-1.5, 2.5), 0.0))
             .collect();
         let elsewhere: Vec<Disc> = (0..100)
-            .map(|_| disc_at(uniform(-1.5, 4.5), uniform(-1.5, 2.5)))
+            .map(|_| Disc::at(uniform(-1.5, 4.5), uniform(-1.5, 2.5), 0.0))
             .collect();
         let mut sorted = Grid::new(0.07, (-1.0, 4.0), (-1.0, 2.0));
         let mut linked = sorted.clone();
