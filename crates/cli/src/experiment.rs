@@ -326,14 +326,16 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
     // One evolution, started or picked up where it stopped.
     let evolve = |k: u64, remote: Option<&Remote>| -> Result<_> {
         let dir = a.out.join(format!("run-{k:02}"));
-        let seed = snakeswarm_sim::seed::derive(a.settings.seed, k);
         let run = if dir.join("run.json").is_file() {
             crate::evolve::evolve_in(&dir, None, a.threads, !a.json, remote)?
         } else {
             let mut settings = a.settings.clone();
-            settings.seed = seed;
+            settings.seed = snakeswarm_sim::seed::derive(a.settings.seed, k);
             crate::evolve::evolve_in(&dir, Some(&settings), a.threads, !a.json, remote)?
         };
+        // The run's own seed, which differs from the derived one when a run
+        // evolved elsewhere has been put in this folder.
+        let seed = run.config().seed;
         let best = run.best().context("an evolution without a best genome")?;
         let cleared = best
             .evaluation

@@ -435,7 +435,13 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
         assert!(r["pick_rerun_seeds_cleared"].as_u64().unwrap() <= 2, "{r}");
     }
     assert!(report["picks_robust"].as_u64().unwrap() <= 2);
-    // The finished runs confirmed on the other engine: the same evolutions.
+    // The finished runs confirmed on the other engine: the same evolutions, each
+    // reported with its own seed even when the folders are swapped, as when a run
+    // evolved elsewhere is put in an experiment to be judged.
+    let (run0, run1, swap) = (dir.join("run-00"), dir.join("run-01"), dir.join("swap"));
+    std::fs::rename(&run0, &swap).unwrap();
+    std::fs::rename(&run1, &run0).unwrap();
+    std::fs::rename(&swap, &run1).unwrap();
     let confirmed = experiment_on("2", "2", &["--rerun-engine", "flat"]);
     assert_eq!(
         (
@@ -444,7 +450,11 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
         ),
         (Some("3d"), Some("flat"))
     );
-    for (a, b) in evolved.iter().zip(confirmed["evolved"].as_array().unwrap()) {
+    for (a, b) in evolved
+        .iter()
+        .rev()
+        .zip(confirmed["evolved"].as_array().unwrap())
+    {
         assert_eq!(
             (&a["seed"], &a["best_fitness"]),
             (&b["seed"], &b["best_fitness"])
