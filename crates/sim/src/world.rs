@@ -1,5 +1,6 @@
 //! The mutable state of one trial and its [`World::step`].
 
+use std::cell::OnceCell;
 use std::sync::Arc;
 
 use rand::seq::SliceRandom;
@@ -13,7 +14,8 @@ use crate::pheromone::PheromoneGrid;
 use crate::radio::{Message, Radio, Received};
 use crate::robot::swarm::SwarmParams;
 use crate::robot::{
-    Actuation, Algorithm1, AssembleBrain, Brain, HormoneBrain, Perception, Rule, State, SwarmBrain,
+    Actuation, Algorithm1, AssembleBrain, Brain, HormoneBrain, Ir, Perception, Rule, State,
+    SwarmBrain,
 };
 use crate::scenario::{ControllerKind, Scenario};
 use crate::seed;
@@ -51,8 +53,6 @@ pub struct World {
     radio: Radio,
     inboxes: Vec<Vec<Received>>,
     odometry: Vec<[f64; 2]>,
-    /// This step's IR readings, robot after robot, as sensed before anyone acts.
-    ir: Vec<Option<f64>>,
     /// This step's (front, rear) dock sensing, before anyone acts.
     docked: Vec<(bool, bool)>,
     /// This step's decisions, kept to reuse the buffer.
@@ -125,7 +125,6 @@ impl World {
         let metrics = Metrics::new(&arena, scenario.checkpoints.radius, n);
         let radio = Radio::new(&scenario.radio, seed::derive(seed, seed::stream::RADIO));
         let mut world = Self {
-            ir: vec![None; n * scenario.robot.ir_angles_deg.len()],
             docked: vec![(false, false); n],
             acts: Vec::with_capacity(n),
             radio,
@@ -203,10 +202,9 @@ impl World {
         let n = self.brains.len();
         let positions: Vec<[f64; 3]> = self.robots.iter().map(|r| r.pose.position).collect();
         self.radio.deliver(&positions, &mut self.inboxes);
-        // Sense all.
+        // Sense all; the IR rays are cast when a brain reads them (`Ir`).
         let rays = self.scenario.robot.ir_angles_deg.len();
         for i in 0..n {
-            self.bodies.ir(i, &mut self.ir[i * rays..(i + 1) * rays]);
             self.docked[i] = (
                 self.bodies.front_partner(i).is_some(),
                 self.bodies.rear_partner(i).is_some(),
@@ -215,12 +213,15 @@ impl World {
         // Decide all.
         let mut acts = std::mem::take(&mut self.acts);
         acts.clear();
+        let bodies = &self.bodies;
         for i in 0..n {
             let pose = self.robots[i].pose;
+            let cast = |out: &mut [Option<f64>]| bodies.ir(i, out);
+            let seen = OnceCell::new();
             let perception = Perception {
                 me: i,
                 time,
-                ir: &self.ir[i * rays..(i + 1) * rays],
+                ir: Ir::on_demand(&cast, rays, &seen),
                 heading: pose.heading,
                 pheromone: self.pheromone.sample(pose.position[0], pose.position[1]),
                 odometry: self.odometry[i],
@@ -245,8 +246,9 @@ impl World {
             self.pheromone.deposit_at(x, y);
             let (l, r) = self.bodies.wheel_speeds(i);
             let v = (l + r) / 2.0 * dt / self.scenario.robot.odometry_scale;
-            self.odometry[i][0] += v * pose.heading.cos();
-            self.odometry[i][1] += v * pose.heading.sin();
+            let [c, s] = self.bodies.heading_dir(i);
+            self.odometry[i][0] += v * c;
+            self.odometry[i][1] += v * s;
         }
         self.pheromone.step();
         self.observe();

@@ -9,7 +9,7 @@ use snakeswarm_sim::pheromone::Sample;
 use snakeswarm_sim::radio::Radio;
 use snakeswarm_sim::robot::docking::{Docking, DockingEvent, DockingParams, Phase};
 use snakeswarm_sim::robot::{
-    Actuation, AssembleBrain, Brain, Message, Perception, Received, State, wrap_angle,
+    Actuation, AssembleBrain, Brain, Ir, Message, Perception, Received, State, wrap_angle,
 };
 use snakeswarm_sim::scenario::Scenario;
 
@@ -104,7 +104,7 @@ impl Harness {
             let p = Perception {
                 me: i,
                 time,
-                ir: &ir,
+                ir: Ir::seen(&ir),
                 heading: b.heading,
                 pheromone: Sample::default(),
                 odometry: [b.pos[0] - b.start[0], b.pos[1] - b.start[1]],
@@ -238,7 +238,7 @@ fn standing(me: usize, time: f64, inbox: &[Received]) -> Perception<'_> {
     Perception {
         me,
         time,
-        ir: &[None; 4],
+        ir: Ir::seen(&[None; 4]),
         heading: 0.0,
         pheromone: Sample::default(),
         odometry: [0.0; 2],

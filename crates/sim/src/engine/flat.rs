@@ -19,6 +19,8 @@
 //! measured in 3D; `physics.flat_noise` varies the last two from trial to trial
 //! ([`Flat::with_noise`]).
 
+use std::cell::Cell;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -270,6 +272,8 @@ impl Noise {
 pub struct Flat {
     discs: Vec<Disc>,
     walls: Vec<WallBox>,
+    /// The walls that a disc can touch or see, by where it stands along x.
+    strips: WallStrips,
     /// The footprints of the lintels over gaps, which only chains meet.
     lintels: Vec<WallBox>,
     radius: f64,
@@ -277,6 +281,11 @@ pub struct Flat {
     dt: f64,
     time: f64,
     ir_angles: Vec<f64>,
+    /// Per disc, the heading its rays' `[cos, sin]` in `ray_dirs` were worked out
+    /// for (NaN before the first cast).
+    ray_heading: Vec<Cell<f64>>,
+    /// Per disc, one `[cos, sin]` per IR ray.
+    ray_dirs: Vec<Cell<[f64; 2]>>,
     ir_range: f64,
     capture_distance: f64,
     capture_cos: f64,
@@ -332,12 +341,15 @@ impl Flat {
                 .map(|&(x, y, heading)| Disc::at(x, y, heading))
                 .collect(),
             walls: arena.walls.clone(),
+            strips: WallStrips::new(&arena.walls, r.ir_range + r.diameter + WallStrips::SLACK),
             lintels: arena.lintels.iter().map(|l| l.footprint).collect(),
             radius: r.diameter / 2.0,
             track: r.wheel_track,
             dt: scenario.physics.control_step,
             time: 0.0,
             ir_angles: r.ir_angles_deg.iter().map(|a| a.to_radians()).collect(),
+            ray_heading: vec![Cell::new(f64::NAN); starts.len()],
+            ray_dirs: vec![Cell::new([0.0; 2]); starts.len() * r.ir_angles_deg.len()],
             ir_range: r.ir_range,
             capture_distance: scenario.docking.capture_distance,
             capture_cos: scenario.docking.capture_angle_deg.to_radians().cos(),
@@ -463,7 +475,12 @@ impl Flat {
         let off = mid * 2.0 * self.radius;
         let (cx, cy) = (self.discs[head].x - off * c, self.discs[head].y - off * s);
         let heading = self.discs[head].heading + omega * self.dt;
-        let [c2, s2] = [heading.cos(), heading.sin()];
+        // A body that does not turn keeps its direction: no trigonometry.
+        let [c2, s2] = if heading.to_bits() == self.discs[head].heading.to_bits() {
+            self.discs[head].dir
+        } else {
+            [heading.cos(), heading.sin()]
+        };
         let d = &mut self.discs[head];
         d.heading = crate::robot::wrap_angle(heading);
         d.dir = if d.heading == heading {
@@ -530,6 +547,7 @@ impl Flat {
         // send more pairs on to the exact test.
         let apart2 = (2.0 * r * (1.0 + 1e-9)).powi(2);
         let mut grid = std::mem::take(&mut self.grid);
+        let strips = std::mem::take(&mut self.strips);
         let mut deepest = 0.0_f64;
         for _ in 0..MAX_CONTACT_SWEEPS {
             deepest = 0.0;
@@ -564,7 +582,7 @@ impl Flat {
             }
             for chain in bodies.iter() {
                 for &m in chain {
-                    for w in 0..self.walls.len() {
+                    for &w in strips.near(self.discs[m].x) {
                         if !self.blocks(m, w) {
                             continue;
                         }
@@ -602,6 +620,7 @@ impl Flat {
             grid.rebuild(&self.discs);
         }
         self.grid = grid;
+        self.strips = strips;
     }
 
     fn shift(&mut self, body: &[usize], by: [f64; 2], share: f64) {
@@ -758,6 +777,63 @@ struct Grid {
     first: Vec<u32>,
     next: Vec<u32>,
     filled: Vec<u32>,
+}
+
+/// The walls binned by x: strip `k` lists, in ascending order, every wall that
+/// comes within `reach` in x of some point of the strip. Contacts and rays then
+/// look at the few walls around a disc, in the order they would have met them
+/// among all, so nothing they find changes.
+#[derive(Clone, Debug, Default)]
+struct WallStrips {
+    x0: f64,
+    lists: Vec<Vec<usize>>,
+}
+
+impl WallStrips {
+    const WIDTH: f64 = 0.25;
+    /// Added to the farthest a disc reaches (a ray's end) so that a disc pushed
+    /// along within one contact sweep still finds every wall it could touch.
+    const SLACK: f64 = 0.25;
+
+    fn new(walls: &[WallBox], reach: f64) -> Self {
+        if walls.is_empty() {
+            return Self {
+                x0: 0.0,
+                lists: Vec::new(),
+            };
+        }
+        let lo = walls.iter().map(|w| w.x_min).fold(f64::INFINITY, f64::min);
+        let hi = walls
+            .iter()
+            .map(|w| w.x_max)
+            .fold(f64::NEG_INFINITY, f64::max);
+        // Beyond the strips no wall comes within `reach`.
+        let x0 = lo - reach - Self::WIDTH;
+        let n = ((hi + reach + Self::WIDTH - x0) / Self::WIDTH).ceil() as usize;
+        let lists = (0..n)
+            .map(|k| {
+                let (a, b) = (
+                    x0 + k as f64 * Self::WIDTH,
+                    x0 + (k + 1) as f64 * Self::WIDTH,
+                );
+                (walls.iter().enumerate())
+                    .filter(|(_, w)| w.x_min - reach <= b && w.x_max + reach >= a)
+                    .map(|(i, _)| i)
+                    .collect()
+            })
+            .collect();
+        Self { x0, lists }
+    }
+
+    /// The walls that may come within `reach` of a disc whose centre is at `x`.
+    fn near(&self, x: f64) -> &[usize] {
+        let k = ((x - self.x0) / Self::WIDTH).floor();
+        if k >= 0.0 && (k as usize) < self.lists.len() {
+            &self.lists[k as usize]
+        } else {
+            &[]
+        }
+    }
 }
 
 /// The end of a bin's list of discs.
@@ -954,6 +1030,10 @@ impl Engine for Flat {
         self.time += self.dt;
     }
 
+    fn heading_dir(&self, i: usize) -> [f64; 2] {
+        self.discs[i].dir
+    }
+
     fn pose(&self, i: usize) -> Pose {
         let d = &self.discs[i];
         // A disc being carried over a low wall rides on its top, as in 3D.
@@ -983,7 +1063,8 @@ impl Engine for Flat {
         let d = &self.discs[i];
         let reach = self.ir_range + 2.0 * self.radius;
         let reach2 = (reach * (1.0 + 1e-9)).powi(2);
-        let walls: SmallVec<[&WallBox; 8]> = (self.walls.iter().enumerate())
+        let walls: SmallVec<[&WallBox; 8]> = (self.strips.near(d.x).iter())
+            .map(|&w| (w, &self.walls[w]))
             .filter(|&(w, wall)| wall.height > self.radius && self.blocks(i, w))
             .filter(|(_, wall)| {
                 let dx = (wall.x_min - d.x).max(d.x - wall.x_max).max(0.0);
@@ -1009,8 +1090,20 @@ impl Engine for Flat {
             out.fill(None);
             return;
         }
-        for (angle, slot) in self.ir_angles.iter().zip(out.iter_mut()) {
-            let (s, c) = (d.heading + angle).sin_cos();
+        // The rays' directions are kept for the heading they were worked out for,
+        // since a robot that waits or drives straight keeps its heading for many
+        // steps.
+        let rays = self.ir_angles.len();
+        let cached = &self.ray_dirs[i * rays..(i + 1) * rays];
+        if self.ray_heading[i].get().to_bits() != d.heading.to_bits() {
+            self.ray_heading[i].set(d.heading);
+            for (angle, dir) in self.ir_angles.iter().zip(cached) {
+                let (s, c) = (d.heading + angle).sin_cos();
+                dir.set([c, s]);
+            }
+        }
+        for (dir, slot) in cached.iter().zip(out.iter_mut()) {
+            let [c, s] = dir.get();
             let origin = (d.x + self.radius * c, d.y + self.radius * s);
             *slot = self.cast(origin, (c, s), self.ir_range, &walls, &discs);
         }
@@ -1081,5 +1174,39 @@ mod tests {
         }
         let everything: Vec<usize> = linked.near(1.5, 0.5, 200).collect();
         assert_eq!(everything.len(), discs.len(), "every disc is in some bin");
+    }
+
+    /// Contacts and rays look only at the walls of a disc's strip, so a strip
+    /// must hold every wall within reach of any point in it, in the walls' order.
+    #[test]
+    fn wall_strips_list_every_wall_within_reach_in_order() {
+        let scenario = Scenario::built_in("corridor").expect("built in");
+        let walls = Arena::new(&scenario).walls;
+        let reach = 0.39;
+        let strips = WallStrips::new(&walls, reach);
+        let mut x = -1.0;
+        while x < scenario.arena.length + 1.0 {
+            let near = strips.near(x);
+            let within: Vec<usize> = (walls.iter().enumerate())
+                .filter(|(_, w)| (w.x_min - x).max(x - w.x_max) <= reach)
+                .map(|(i, _)| i)
+                .collect();
+            assert!(near.is_sorted(), "at x = {x}: {near:?}");
+            for w in &within {
+                assert!(
+                    near.contains(w),
+                    "at x = {x}: wall {w} missing from {near:?}"
+                );
+            }
+            x += 0.001;
+        }
+        assert!(strips.near(f64::NAN).is_empty());
+        assert!(strips.near(-10.0).is_empty() && strips.near(1e6).is_empty());
+        // The point of the strips: a disc in the open corridor meets only a few walls.
+        assert!(
+            strips.near(2.0).len() < walls.len() / 2,
+            "{:?}",
+            strips.near(2.0)
+        );
     }
 }

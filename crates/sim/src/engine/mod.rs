@@ -75,6 +75,12 @@ pub trait Engine {
     /// Robot `i`'s pose.
     fn pose(&self, i: usize) -> Pose;
 
+    /// `[cos, sin]` of robot `i`'s heading, for an engine that keeps them to hand.
+    fn heading_dir(&self, i: usize) -> [f64; 2] {
+        let h = self.pose(i).heading;
+        [h.cos(), h.sin()]
+    }
+
     /// What robot `i`'s IR rays see: per ray, in the order of the robot spec's
     /// `ir_angles_deg`, the distance from the shell's surface to the first wall
     /// or robot within range, or `None`.
@@ -206,6 +212,9 @@ impl Engine for Bodies {
     }
     fn pose(&self, i: usize) -> Pose {
         forward!(self, e => e.pose(i))
+    }
+    fn heading_dir(&self, i: usize) -> [f64; 2] {
+        forward!(self, e => e.heading_dir(i))
     }
     fn ir(&self, i: usize, out: &mut [Option<f64>]) {
         forward!(self, e => e.ir(i, out))

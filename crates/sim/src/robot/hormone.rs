@@ -237,6 +237,7 @@ mod tests {
     use super::*;
     use crate::pheromone::Sample;
     use crate::radio::Received;
+    use crate::robot::Ir;
     use crate::robot::increment::Algorithm1;
 
     fn brain() -> (HormoneBrain, f64) {
@@ -254,7 +255,7 @@ mod tests {
         let p = Perception {
             me: 3,
             time,
-            ir: &[None; 4],
+            ir: Ir::seen(&[None; 4]),
             heading: 0.0,
             pheromone,
             odometry: [0.0; 2],

@@ -18,6 +18,10 @@ pub use increment::{Algorithm1, HormonePerception, Increment, Rule};
 pub use snakebot::{Gait, pitch_target};
 pub use swarm::{Layer, SwarmBrain};
 
+use std::cell::OnceCell;
+
+use smallvec::SmallVec;
+
 use crate::pheromone::Sample;
 pub use crate::radio::{Message, Outgoing, Received, RobotId};
 
@@ -70,9 +74,8 @@ pub struct Perception<'a> {
     pub me: RobotId,
     /// The robot's own clock, seconds since the trial began.
     pub time: f64,
-    /// Distance seen by each IR ray (in the order of the robot spec's
-    /// `ir_angles_deg`), metres from the shell, or `None` when nothing is in range.
-    pub ir: &'a [Option<f64>],
+    /// What the IR rays see ([`Ir::rays`]).
+    pub ir: Ir<'a>,
     /// Compass heading, radians, 0 = east, counter-clockwise positive. The paper's
     /// robots use it to face east before a reconfiguration.
     pub heading: f64,
@@ -88,6 +91,64 @@ pub struct Perception<'a> {
     pub rear_docked: bool,
     /// Messages that reached the robot this step (sent during the previous one).
     pub inbox: &'a [Received],
+}
+
+/// A robot's IR readings for one control step. The rays are cast the first time
+/// the brain reads them, so a brain that does not look (a docked module, a
+/// Snakebot's) costs no casts; nothing moves between sensing and deciding, so
+/// they read the same whenever they are cast.
+#[derive(Clone, Copy)]
+pub struct Ir<'a>(IrSource<'a>);
+
+#[derive(Clone, Copy)]
+enum IrSource<'a> {
+    Seen(&'a [Option<f64>]),
+    OnDemand {
+        cast: &'a dyn Fn(&mut [Option<f64>]),
+        rays: usize,
+        seen: &'a OnceCell<SmallVec<[Option<f64>; 8]>>,
+    },
+}
+
+impl<'a> Ir<'a> {
+    /// Readings already taken, as a brain's test gives them.
+    pub fn seen(rays: &'a [Option<f64>]) -> Self {
+        Self(IrSource::Seen(rays))
+    }
+
+    /// Readings that `cast` fills in, `rays` of them, kept in `seen` once cast.
+    pub fn on_demand(
+        cast: &'a dyn Fn(&mut [Option<f64>]),
+        rays: usize,
+        seen: &'a OnceCell<SmallVec<[Option<f64>; 8]>>,
+    ) -> Self {
+        Self(IrSource::OnDemand { cast, rays, seen })
+    }
+
+    /// Distance seen by each ray (in the order of the robot spec's
+    /// `ir_angles_deg`), metres from the shell, or `None` when nothing is in range.
+    pub fn rays(&self) -> &'a [Option<f64>] {
+        match self.0 {
+            IrSource::Seen(rays) => rays,
+            IrSource::OnDemand { cast, rays, seen } => seen.get_or_init(|| {
+                let mut out = SmallVec::from_elem(None, rays);
+                cast(&mut out);
+                out
+            }),
+        }
+    }
+}
+
+impl std::fmt::Debug for Ir<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            IrSource::Seen(rays) => f.debug_tuple("Ir").field(&rays).finish(),
+            IrSource::OnDemand { seen, .. } => match seen.get() {
+                Some(rays) => f.debug_tuple("Ir").field(&&rays[..]).finish(),
+                None => f.write_str("Ir(not cast)"),
+            },
+        }
+    }
 }
 
 /// What a robot's actuators are told to do in one control step.
@@ -163,4 +224,27 @@ pub fn wrap_angle(a: f64) -> f64 {
         a.rem_euclid(t)
     };
     if w > std::f64::consts::PI { w - t } else { w }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Brains that never look cost no casts, and one that looks twice costs one.
+    #[test]
+    fn ir_is_cast_once_and_only_when_read() {
+        let casts = std::cell::Cell::new(0);
+        let cast = |out: &mut [Option<f64>]| {
+            casts.set(casts.get() + 1);
+            out[1] = Some(0.02);
+        };
+        let seen = OnceCell::new();
+        let ir = Ir::on_demand(&cast, 4, &seen);
+        assert_eq!(casts.get(), 0);
+        assert_eq!(format!("{ir:?}"), "Ir(not cast)");
+        assert_eq!(ir.rays(), &[None, Some(0.02), None, None]);
+        assert_eq!(ir.rays().len(), 4);
+        assert_eq!(casts.get(), 1);
+        assert_eq!(Ir::seen(&[Some(0.01)]).rays(), &[Some(0.01)]);
+    }
 }

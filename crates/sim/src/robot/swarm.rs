@@ -104,7 +104,11 @@ impl SwarmBrain {
     }
 
     fn avoid_wall(&mut self, p: &Perception) -> Option<Actuation> {
-        let (left, right) = ir_closeness(p.ir, &self.params.ir_angles, self.params.avoid_distance);
+        let (left, right) = ir_closeness(
+            p.ir.rays(),
+            &self.params.ir_angles,
+            self.params.avoid_distance,
+        );
         if left > 0.0 || right > 0.0 {
             let dir = if left > right {
                 -1.0
@@ -187,6 +191,7 @@ impl Brain for SwarmBrain {
 mod tests {
     use super::*;
     use crate::pheromone::Sample;
+    use crate::robot::Ir;
 
     fn brain() -> SwarmBrain {
         SwarmBrain::new(SwarmParams::from_scenario(&Scenario::corridor()), 7)
@@ -196,7 +201,7 @@ mod tests {
         Perception {
             me: 0,
             time: 1.0,
-            ir,
+            ir: Ir::seen(ir),
             heading,
             pheromone,
             odometry: [0.0; 2],

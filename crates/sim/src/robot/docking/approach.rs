@@ -250,7 +250,7 @@ impl Approach {
             params
                 .ir_angles
                 .iter()
-                .zip(p.ir)
+                .zip(p.ir.rays())
                 .filter(|(angle, _)| angle.abs() < 0.35 && (**angle > 0.0) == left)
                 .filter_map(|(_, d)| *d)
                 .fold(f64::INFINITY, f64::min)
@@ -273,7 +273,7 @@ impl Approach {
         a: &mut Actuation,
         drive: impl FnOnce(&mut Actuation),
     ) {
-        let (left, right) = ir_closeness(p.ir, &params.ir_angles, params.avoid_distance);
+        let (left, right) = ir_closeness(p.ir.rays(), &params.ir_angles, params.avoid_distance);
         if left > 0.0 || right > 0.0 {
             let dir = match self.detour {
                 Some((dir, _, _)) => dir,

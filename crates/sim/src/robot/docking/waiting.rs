@@ -89,8 +89,11 @@ impl Docking {
                 } else {
                     // Turn away from the nearer side that an IR ray sees; with
                     // nothing seen, head east.
-                    let (left, right) =
-                        ir_closeness(p.ir, &self.params.ir_angles, self.params.avoid_distance);
+                    let (left, right) = ir_closeness(
+                        p.ir.rays(),
+                        &self.params.ir_angles,
+                        self.params.avoid_distance,
+                    );
                     if left + right > 0.0 {
                         let turn = if left > right { -2.0 } else { 2.0 };
                         set_wheels(a, &self.params, 0.0, turn);
@@ -161,7 +164,7 @@ impl Docking {
             .params
             .ir_angles
             .iter()
-            .zip(p.ir)
+            .zip(p.ir.rays())
             .filter(|(angle, _)| angle.abs() < 0.35);
         facing_east && central.all(|(_, d)| d.is_some_and(|d| d < self.params.avoid_distance))
     }
