@@ -22,7 +22,9 @@ pub struct Metrics {
     grid: Vec<Option<usize>>,
     grid_nx: usize,
     grid_ny: usize,
-    spacing: f64,
+    /// 1 / the grid's spacing: a product's rounding, like a quotient's, is far
+    /// inside the hair by which the bins in reach are widened, and costs less.
+    per_spacing: f64,
     /// The checkpoint radius, metres: a robot checks the grid points within it
     /// along each axis.
     radius: f64,
@@ -81,7 +83,7 @@ impl Metrics {
             grid,
             grid_nx,
             grid_ny,
-            spacing,
+            per_spacing: 1.0 / spacing,
             radius: checkpoint_radius,
             cleared_x: arena.cleared_x,
             length: arena.length,
@@ -197,8 +199,8 @@ impl Metrics {
         // hair so that rounding can only add a bin, never drop one.
         // Truncation floors what is not negative, without a call to `floor`.
         let bins = |v: f64, n: usize| {
-            let lo = ((v - self.radius) / self.spacing - 1e-9).max(0.0) as usize;
-            let hi = (v + self.radius) / self.spacing + 1e-9;
+            let lo = ((v - self.radius) * self.per_spacing - 1e-9).max(0.0) as usize;
+            let hi = (v + self.radius) * self.per_spacing + 1e-9;
             // A centre west or south of the grid has no bin in reach.
             if hi < 0.0 {
                 return 0..0;

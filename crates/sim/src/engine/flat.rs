@@ -827,11 +827,11 @@ impl WallStrips {
 
     /// The walls that may come within `reach` of a disc whose centre is at `x`.
     fn near(&self, x: f64) -> &[usize] {
-        let k = ((x - self.x0) / Self::WIDTH).floor();
-        if k >= 0.0 && (k as usize) < self.lists.len() {
-            &self.lists[k as usize]
-        } else {
-            &[]
+        // Truncation floors what is not negative (and NaN is neither).
+        let k = (x - self.x0) / Self::WIDTH;
+        match k >= 0.0 {
+            true => self.lists.get(k as usize).map_or(&[], Vec::as_slice),
+            false => &[],
         }
     }
 }

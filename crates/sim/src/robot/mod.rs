@@ -106,7 +106,7 @@ enum IrSource<'a> {
     OnDemand {
         cast: &'a dyn Fn(&mut [Option<f64>]),
         rays: usize,
-        seen: &'a OnceCell<SmallVec<[Option<f64>; 8]>>,
+        seen: &'a OnceCell<SmallVec<[Option<f64>; 4]>>,
     },
 }
 
@@ -120,7 +120,7 @@ impl<'a> Ir<'a> {
     pub fn on_demand(
         cast: &'a dyn Fn(&mut [Option<f64>]),
         rays: usize,
-        seen: &'a OnceCell<SmallVec<[Option<f64>; 8]>>,
+        seen: &'a OnceCell<SmallVec<[Option<f64>; 4]>>,
     ) -> Self {
         Self(IrSource::OnDemand { cast, rays, seen })
     }

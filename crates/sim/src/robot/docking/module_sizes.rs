@@ -1,7 +1,5 @@
 //! `largestModuleSize` as a robot learns it from the radio.
 
-use std::collections::BTreeMap;
-
 use crate::radio::{Message, Received, RobotId};
 
 /// `largestModuleSize` (Table 2): the sizes chain heads broadcast, each forgotten
@@ -9,7 +7,9 @@ use crate::radio::{Message, Received, RobotId};
 #[derive(Clone, Debug, Default)]
 pub struct ModuleSizes {
     memory: f64,
-    heard: BTreeMap<RobotId, (usize, f64)>,
+    /// `(chain, size, when)`, one per chain: a robot hears a handful, so a list
+    /// costs less to keep than a map.
+    heard: Vec<(RobotId, usize, f64)>,
 }
 
 impl ModuleSizes {
@@ -17,7 +17,7 @@ impl ModuleSizes {
     pub fn new(memory: f64) -> Self {
         Self {
             memory,
-            heard: BTreeMap::new(),
+            heard: Vec::new(),
         }
     }
 
@@ -25,19 +25,22 @@ impl ModuleSizes {
     pub fn observe(&mut self, time: f64, inbox: &[Received]) {
         for r in inbox {
             if let Message::ChainSize { chain, size } = r.message {
-                self.heard.insert(chain, (size, time));
+                match self.heard.iter_mut().find(|(c, _, _)| *c == chain) {
+                    Some(entry) => *entry = (chain, size, time),
+                    None => self.heard.push((chain, size, time)),
+                }
             }
         }
         let memory = self.memory;
-        self.heard.retain(|_, (_, at)| time - *at <= memory);
+        self.heard.retain(|(_, _, at)| time - *at <= memory);
     }
 
     /// The largest chain size heard within the memory, 0 when none.
     pub fn largest(&self, time: f64) -> usize {
         self.heard
-            .values()
-            .filter(|(_, at)| time - *at <= self.memory)
-            .map(|(size, _)| *size)
+            .iter()
+            .filter(|(_, _, at)| time - *at <= self.memory)
+            .map(|(_, size, _)| *size)
             .max()
             .unwrap_or(0)
     }
@@ -45,9 +48,9 @@ impl ModuleSizes {
     /// The size last heard from `chain`, if still remembered.
     pub fn size_of(&self, chain: RobotId, time: f64) -> Option<usize> {
         self.heard
-            .get(&chain)
-            .filter(|(_, at)| time - *at <= self.memory)
-            .map(|(s, _)| *s)
+            .iter()
+            .find(|(c, _, at)| *c == chain && time - *at <= self.memory)
+            .map(|(_, s, _)| *s)
     }
 }
 
