@@ -37,8 +37,7 @@ const MAX_CONTACT_SWEEPS: usize = 32;
 const CONTACT_TOLERANCE: f64 = 1e-4;
 
 /// Up to this many discs, a ray gathers its candidates by looking at every disc
-/// rather than through the grid, and the grid sorts its discs rather than
-/// linking them by bin.
+/// rather than through the grid.
 const SCAN_ALL_UP_TO: usize = 64;
 
 /// What the flat engine takes from 3D: a crawling Snakebot's speed by length, and
@@ -757,23 +756,19 @@ fn ray_box(x: f64, y: f64, c: f64, s: f64, b: &WallBox) -> Option<f64> {
 }
 
 /// Discs binned by a square grid over the arena, so that contacts and rays look
-/// only at neighbours. Either way the discs come out in bin order, and by disc
-/// within a bin, which fixes the order in which contacts are resolved. A small
-/// swarm sorts its discs by bin (n log n, whatever the arena's size); a large one
-/// links each bin's discs into a list (n), which spares the searches that a
-/// sorted list needs for each neighbourhood.
+/// only at neighbours. The discs come out in bin order, and by disc within a bin,
+/// which fixes the order in which contacts are resolved. Each bin's discs are
+/// linked into a list, so a rebuild costs n whatever the arena's size, and a
+/// neighbourhood is read without a search (a list sorted by bin, searched by
+/// bisection for each neighbourhood, cost more even for 15 discs).
 #[derive(Clone, Debug, Default)]
 struct Grid {
     cell: f64,
     origin: [f64; 2],
     size: [usize; 2],
-    /// Whether the discs are linked by bin (a large swarm) rather than sorted.
-    linked: bool,
-    /// Small swarms: `bin << 32 | disc` for every disc, sorted.
-    sorted: Vec<u64>,
-    /// Large swarms: each bin's first disc, each disc's next in its bin
-    /// ([`NONE`] ends a list), and the bins that hold any, to be emptied at the
-    /// next rebuild without touching the rest.
+    /// Each bin's first disc, each disc's next in its bin ([`NONE`] ends a list),
+    /// and the bins that hold any, to be emptied at the next rebuild without
+    /// touching the rest.
     first: Vec<u32>,
     next: Vec<u32>,
     filled: Vec<u32>,
@@ -868,20 +863,6 @@ impl Grid {
     }
 
     fn rebuild(&mut self, discs: &[Disc]) {
-        self.rebuild_as(discs, discs.len() > SCAN_ALL_UP_TO);
-    }
-
-    fn rebuild_as(&mut self, discs: &[Disc], linked: bool) {
-        self.sorted.clear();
-        self.linked = linked;
-        if !linked {
-            for (k, d) in discs.iter().enumerate() {
-                self.sorted
-                    .push((self.index(d.x, d.y) as u64) << 32 | k as u64);
-            }
-            self.sorted.sort_unstable();
-            return;
-        }
         if self.first.is_empty() {
             self.first = vec![NONE; self.size[0] * self.size[1]];
         }
@@ -910,44 +891,18 @@ impl Grid {
         let (nx, ny) = (self.size[0], self.size[1]);
         let rows = j.saturating_sub(reach)..=(j + reach).min(ny - 1);
         let (c0, c1) = (i.saturating_sub(reach), (i + reach).min(nx - 1));
-        let linked = self.linked;
         rows.flat_map(move |row| {
-            let (lo, end) = (row * nx + c0, row * nx + c1 + 1);
-            if linked {
-                let mut bins = lo..end;
-                let mut at = NONE;
-                Either::Linked(std::iter::from_fn(move || {
-                    while at == NONE {
-                        at = self.first[bins.next()?];
-                    }
-                    let k = at;
-                    at = self.next[k as usize];
-                    Some(k as usize)
-                }))
-            } else {
-                // Keys of the bins lo..end lie in [lo << 32, end << 32).
-                let a = self.sorted.partition_point(|&key| key < (lo as u64) << 32);
-                let z = self.sorted.partition_point(|&key| key < (end as u64) << 32);
-                Either::Sorted(self.sorted[a..z].iter().map(|&key| key as u32 as usize))
-            }
+            let mut bins = row * nx + c0..row * nx + c1 + 1;
+            let mut at = NONE;
+            std::iter::from_fn(move || {
+                while at == NONE {
+                    at = self.first[bins.next()?];
+                }
+                let k = at;
+                at = self.next[k as usize];
+                Some(k as usize)
+            })
         })
-    }
-}
-
-/// One of the grid's two ways of listing a run of bins.
-enum Either<A, B> {
-    Linked(A),
-    Sorted(B),
-}
-
-impl<A: Iterator<Item = usize>, B: Iterator<Item = usize>> Iterator for Either<A, B> {
-    type Item = usize;
-
-    fn next(&mut self) -> Option<usize> {
-        match self {
-            Either::Linked(a) => a.next(),
-            Either::Sorted(b) => b.next(),
-        }
     }
 }
 
@@ -1140,10 +1095,12 @@ impl Engine for Flat {
 mod tests {
     use super::*;
 
-    /// Contacts are resolved in the order `near` lists the discs, so both ways of
-    /// binning must list them alike, or a large swarm would move differently.
+    /// Contacts are resolved in the order `near` lists the discs: by bin, row after
+    /// row, and by disc within a bin. Checked against every disc's bin worked out
+    /// afresh, over crowded bins, empty ones and discs off the grid (clamped),
+    /// after a rebuild that has to empty the bins of the one before.
     #[test]
-    fn linked_and_sorted_grids_list_the_same_discs_in_the_same_order() {
+    fn the_grid_lists_discs_by_bin_and_by_disc_within_a_bin() {
         let mut state = 0x9E37_79B9_7F4A_7C15_u64;
         let mut uniform = |lo: f64, hi: f64| {
             state = state
@@ -1151,28 +1108,30 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
         };
-        // Crowded bins, empty ones, and discs off the grid's edges (clamped).
         let discs: Vec<Disc> = (0..300)
             .map(|_| Disc::at(uniform(-1.5, 4.5), uniform(-1.5, 2.5), 0.0))
             .collect();
         let elsewhere: Vec<Disc> = (0..100)
             .map(|_| Disc::at(uniform(-1.5, 4.5), uniform(-1.5, 2.5), 0.0))
             .collect();
-        let mut sorted = Grid::new(0.07, (-1.0, 4.0), (-1.0, 2.0));
-        let mut linked = sorted.clone();
-        sorted.rebuild_as(&discs, false);
-        // Built first from other places, so that the bins left over must be emptied.
-        linked.rebuild_as(&elsewhere, true);
-        linked.rebuild_as(&discs, true);
+        let mut grid = Grid::new(0.07, (-1.0, 4.0), (-1.0, 2.0));
+        grid.rebuild(&elsewhere);
+        grid.rebuild(&discs);
+        let (g, d) = (&grid, &discs);
         for _ in 0..500 {
             let (x, y) = (uniform(-1.5, 4.5), uniform(-1.5, 2.5));
             for reach in [1, 2] {
-                let a: Vec<usize> = sorted.near(x, y, reach).collect();
-                let b: Vec<usize> = linked.near(x, y, reach).collect();
-                assert_eq!(a, b, "at ({x}, {y}), reach {reach}");
+                let (i, j) = g.bin(x, y);
+                let bins = |c: usize, n: usize| c.saturating_sub(reach)..=(c + reach).min(n - 1);
+                let expected: Vec<usize> = bins(j, g.size[1])
+                    .flat_map(|row| bins(i, g.size[0]).map(move |col| (col, row)))
+                    .flat_map(|bin| (0..d.len()).filter(move |&k| g.bin(d[k].x, d[k].y) == bin))
+                    .collect();
+                let listed: Vec<usize> = grid.near(x, y, reach).collect();
+                assert_eq!(listed, expected, "at ({x}, {y}), reach {reach}");
             }
         }
-        let everything: Vec<usize> = linked.near(1.5, 0.5, 200).collect();
+        let everything: Vec<usize> = grid.near(1.5, 0.5, 200).collect();
         assert_eq!(everything.len(), discs.len(), "every disc is in some bin");
     }
 
