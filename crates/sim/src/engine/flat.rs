@@ -581,7 +581,13 @@ impl Flat {
             }
             for chain in bodies.iter() {
                 for &m in chain {
-                    for &w in strips.near(self.discs[m].x) {
+                    // The walls in index order, as if every one were tried: a push
+                    // that moves the disc to another strip goes on with that strip's
+                    // walls after the last one tried, however far it went.
+                    let mut walls = strips.near(self.discs[m].x);
+                    let mut k = 0;
+                    while let Some(&w) = walls.get(k) {
+                        k += 1;
                         if !self.blocks(m, w) {
                             continue;
                         }
@@ -589,6 +595,8 @@ impl Flat {
                         if let Some(p) = self.wall_push(self.discs[m].x, self.discs[m].y, &wall) {
                             deepest = deepest.max(p[0].hypot(p[1]));
                             self.shift(chain, p, 1.0);
+                            walls = strips.near(self.discs[m].x);
+                            k = walls.partition_point(|&v| v <= w);
                         }
                     }
                     if chain.len() < 2 {
@@ -786,9 +794,8 @@ struct WallStrips {
 
 impl WallStrips {
     const WIDTH: f64 = 0.25;
-    /// Added to the farthest a disc reaches (a ray's end) so that a disc pushed
-    /// along within one contact sweep still finds every wall it could touch.
-    const SLACK: f64 = 0.25;
+    /// Added to the farthest a disc reaches (a ray's end), a margin for rounding.
+    const SLACK: f64 = 0.01;
 
     fn new(walls: &[WallBox], reach: f64) -> Self {
         if walls.is_empty() {
@@ -1141,7 +1148,8 @@ mod tests {
     fn wall_strips_list_every_wall_within_reach_in_order() {
         let scenario = Scenario::built_in("corridor").expect("built in");
         let walls = Arena::new(&scenario).walls;
-        let reach = 0.39;
+        let r = &scenario.robot;
+        let reach = r.ir_range + r.diameter + WallStrips::SLACK;
         let strips = WallStrips::new(&walls, reach);
         let mut x = -1.0;
         while x < scenario.arena.length + 1.0 {
