@@ -246,7 +246,7 @@ impl World {
             self.pheromone.deposit_at(x, y);
             let (l, r) = self.bodies.wheel_speeds(i);
             let v = (l + r) / 2.0 * dt / self.scenario.robot.odometry_scale;
-            let [c, s] = self.bodies.heading_dir(i);
+            let [c, s] = self.bodies.heading_dir(i, pose.heading);
             self.odometry[i][0] += v * c;
             self.odometry[i][1] += v * s;
         }

@@ -992,7 +992,7 @@ impl Engine for Flat {
         self.time += self.dt;
     }
 
-    fn heading_dir(&self, i: usize) -> [f64; 2] {
+    fn heading_dir(&self, i: usize, _heading: f64) -> [f64; 2] {
         self.discs[i].dir
     }
 

@@ -75,10 +75,10 @@ pub trait Engine {
     /// Robot `i`'s pose.
     fn pose(&self, i: usize) -> Pose;
 
-    /// `[cos, sin]` of robot `i`'s heading, for an engine that keeps them to hand.
-    fn heading_dir(&self, i: usize) -> [f64; 2] {
-        let h = self.pose(i).heading;
-        [h.cos(), h.sin()]
+    /// `[cos, sin]` of `heading`, robot `i`'s heading as its pose gives it; an
+    /// engine that keeps them to hand returns its own, to the bit the same.
+    fn heading_dir(&self, _i: usize, heading: f64) -> [f64; 2] {
+        [heading.cos(), heading.sin()]
     }
 
     /// What robot `i`'s IR rays see: per ray, in the order of the robot spec's
@@ -213,8 +213,8 @@ impl Engine for Bodies {
     fn pose(&self, i: usize) -> Pose {
         forward!(self, e => e.pose(i))
     }
-    fn heading_dir(&self, i: usize) -> [f64; 2] {
-        forward!(self, e => e.heading_dir(i))
+    fn heading_dir(&self, i: usize, heading: f64) -> [f64; 2] {
+        forward!(self, e => e.heading_dir(i, heading))
     }
     fn ir(&self, i: usize, out: &mut [Option<f64>]) {
         forward!(self, e => e.ir(i, out))
