@@ -37,6 +37,11 @@ impl Sample {
     }
 }
 
+/// The cell a robot marks and senses from ([`PheromoneGrid::home_at`]); none when
+/// it is off the floor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Home(Option<usize>);
+
 /// The pheromone field.
 #[derive(Clone, Debug)]
 pub struct PheromoneGrid {
@@ -209,7 +214,12 @@ impl PheromoneGrid {
 
     /// The open cell a robot at (x, y) marks and senses from: the one under it, or,
     /// when it stands over a wall cell (pressed against a wall), the open neighbour
-    /// nearest to it.
+    /// nearest to it. A robot that marks the floor and then senses without moving
+    /// in between looks its home up once.
+    pub fn home_at(&self, x: f64, y: f64) -> Home {
+        Home(self.home(x, y))
+    }
+
     fn home(&self, x: f64, y: f64) -> Option<usize> {
         let (i, j) = self.cell_at(x, y)?;
         let c = j * self.nx + i;
@@ -245,15 +255,19 @@ impl PheromoneGrid {
             .then_some((i as usize, j as usize))
     }
 
-    /// Adds one robot's deposit of a control step to the cell under (x, y); a wall
-    /// cell or a point off the floor takes nothing.
-    pub fn deposit_at(&mut self, x: f64, y: f64) {
-        self.add(x, y, self.deposit);
-    }
-
     /// Adds `amount` to the cell a robot at (x, y) marks (see [`Self::sample`]).
     pub fn add(&mut self, x: f64, y: f64, amount: f32) {
-        if let Some(c) = self.home(x, y) {
+        self.add_home(self.home_at(x, y), amount);
+    }
+
+    /// Adds one robot's deposit of a control step to its home cell; a robot off
+    /// the floor marks nothing.
+    pub fn deposit_home(&mut self, home: Home) {
+        self.add_home(home, self.deposit);
+    }
+
+    fn add_home(&mut self, Home(home): Home, amount: f32) {
+        if let Some(c) = home {
             self.values[c] += amount;
             let i = c % self.nx;
             self.active = Some(
@@ -266,7 +280,12 @@ impl PheromoneGrid {
     /// What a robot at (x, y) senses: the open cell under it (or nearest to it, when
     /// it is pressed against a wall) and that cell's open neighbours.
     pub fn sample(&self, x: f64, y: f64) -> Sample {
-        let Some(c) = self.home(x, y) else {
+        self.sample_home(self.home_at(x, y))
+    }
+
+    /// What a robot whose home cell is `home` senses.
+    pub fn sample_home(&self, Home(home): Home) -> Sample {
+        let Some(c) = home else {
             return Sample::default();
         };
         let mut s = Sample {

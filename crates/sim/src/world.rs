@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::arena::Arena;
 use crate::engine::{Bodies, Engine, Pose};
 use crate::metrics::{Metrics, Outcome};
-use crate::pheromone::PheromoneGrid;
+use crate::pheromone::{Home, PheromoneGrid};
 use crate::radio::{Message, Radio, Received};
 use crate::robot::swarm::SwarmParams;
 use crate::robot::{
@@ -50,6 +50,9 @@ pub struct World {
     pheromone: PheromoneGrid,
     brains: Vec<Box<dyn Brain>>,
     robots: Vec<RobotView>,
+    /// Each robot's home cell in the pheromone field, where it stood after the last
+    /// step: it marks the floor there and senses from there at the next.
+    homes: Vec<Home>,
     radio: Radio,
     inboxes: Vec<Vec<Received>>,
     odometry: Vec<[f64; 2]>,
@@ -139,6 +142,7 @@ impl World {
             pheromone,
             brains,
             robots: Vec::with_capacity(n),
+            homes: Vec::with_capacity(n),
             steps: 0,
             metrics,
         };
@@ -195,8 +199,8 @@ impl World {
     /// that no robot's perception depends on its index: last step's messages
     /// arrive, every robot senses, every brain decides, every actuation is carried
     /// out (connectors catch or release in index order), the bodies move, the
-    /// robots mark the floor, the medium diffuses and evaporates, and the observers
-    /// look.
+    /// observers look, the robots mark the floor, and the medium diffuses and
+    /// evaporates.
     pub fn step(&mut self) {
         let time = self.time();
         let n = self.brains.len();
@@ -223,7 +227,7 @@ impl World {
                 time,
                 ir: Ir::on_demand(&cast, rays, &seen),
                 heading: pose.heading,
-                pheromone: self.pheromone.sample(pose.position[0], pose.position[1]),
+                pheromone: self.pheromone.sample_home(self.homes[i]),
                 odometry: self.odometry[i],
                 front_docked: self.docked[i].0,
                 rear_docked: self.docked[i].1,
@@ -236,14 +240,14 @@ impl World {
             self.actuate(i, act);
         }
         self.acts = acts;
-        // Integrate, then mark the floor and observe.
+        // Integrate, observe, then mark the floor (the observers read no pheromone).
         self.bodies.step();
         self.steps += 1;
+        self.observe();
         let dt = self.scenario.physics.control_step;
         for i in 0..n {
-            let pose = self.bodies.pose(i);
-            let [x, y, _] = pose.position;
-            self.pheromone.deposit_at(x, y);
+            let pose = self.robots[i].pose;
+            self.pheromone.deposit_home(self.homes[i]);
             let (l, r) = self.bodies.wheel_speeds(i);
             let v = (l + r) / 2.0 * dt / self.scenario.robot.odometry_scale;
             let [c, s] = self.bodies.heading_dir(i, pose.heading);
@@ -251,7 +255,6 @@ impl World {
             self.odometry[i][1] += v * s;
         }
         self.pheromone.step();
-        self.observe();
     }
 
     /// Carries out robot `i`'s actuation: wheels, connector, actuators, radio.
@@ -290,9 +293,12 @@ impl World {
 
     fn observe(&mut self) {
         self.robots.clear();
+        self.homes.clear();
         let time = self.time();
         for i in 0..self.bodies.robot_count() {
             let pose = self.bodies.pose(i);
+            let [x, y, _] = pose.position;
+            self.homes.push(self.pheromone.home_at(x, y));
             let dock_yaw = self.bodies.dock_yaw(i);
             self.robots.push(RobotView {
                 pose,
