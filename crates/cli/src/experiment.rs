@@ -70,6 +70,8 @@ struct EvolvedRun {
     robust: bool,
     rerun_median_fitness: f64,
     rerun_median_first_cleared_s: Option<f64>,
+    rerun_robots_cleared_in_chain: usize,
+    rerun_median_snakebots_formed: f64,
     /// The rank in the hall of fame of the genome that cleared most often on the
     /// selection seeds (0 is the best).
     pick_rank: usize,
@@ -78,6 +80,8 @@ struct EvolvedRun {
     pick_robust: bool,
     pick_rerun_median_fitness: f64,
     pick_rerun_median_first_cleared_s: Option<f64>,
+    pick_rerun_robots_cleared_in_chain: usize,
+    pick_rerun_median_snakebots_formed: f64,
 }
 
 /// The first of the seeds the hall of fame is re-run on to pick from it, clear of
@@ -259,6 +263,9 @@ pub struct Figures {
     /// Robots, summed over the seeds, that cleared the high walls while docked:
     /// the walls should let only single robots through.
     pub robots_cleared_in_chain: usize,
+    /// Median number of Snakebots that started moving in a trial: how many the
+    /// rule builds.
+    pub median_snakebots_formed: f64,
 }
 
 impl Figures {
@@ -272,6 +279,10 @@ impl Figures {
                 outcomes.iter().filter_map(|o| o.first_cleared_s).collect(),
             ),
             robots_cleared_in_chain: outcomes.iter().map(|o| o.robots_cleared_in_chain).sum(),
+            median_snakebots_formed: median(
+                outcomes.iter().map(|o| o.snakebots_formed as f64).collect(),
+            )
+            .unwrap_or(0.0),
             fitnesses,
         }
     }
@@ -300,6 +311,10 @@ impl Figures {
         println!(
             "    robots cleared inside a chain  {}",
             self.robots_cleared_in_chain
+        );
+        println!(
+            "    Snakebots moving  median {} a trial",
+            self.median_snakebots_formed
         );
     }
 }
@@ -427,12 +442,16 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
                 robust: *cleared && robust_on(&f),
                 rerun_median_fitness: f.median_fitness,
                 rerun_median_first_cleared_s: f.median_first_cleared_s,
+                rerun_robots_cleared_in_chain: f.robots_cleared_in_chain,
+                rerun_median_snakebots_formed: f.median_snakebots_formed,
                 pick_rank: *pick,
                 pick_selection_seeds_cleared: *picked,
                 pick_rerun_seeds_cleared: p.seeds_cleared,
                 pick_robust: robust_on(&p),
                 pick_rerun_median_fitness: p.median_fitness,
                 pick_rerun_median_first_cleared_s: p.median_first_cleared_s,
+                pick_rerun_robots_cleared_in_chain: p.robots_cleared_in_chain,
+                pick_rerun_median_snakebots_formed: p.median_snakebots_formed,
             }
         })
         .collect();
@@ -448,7 +467,9 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
                 "picks_robust": picks_robust, "rerun_seeds": per, "rerun_engine": scenario.engine, "evolved": evolved,
                 "algorithm1": { "seeds_cleared": alg.seeds_cleared,
                                 "median_fitness": alg.median_fitness,
-                                "median_first_cleared_s": alg.median_first_cleared_s },
+                                "median_first_cleared_s": alg.median_first_cleared_s,
+                                "robots_cleared_in_chain": alg.robots_cleared_in_chain,
+                                "median_snakebots_formed": alg.median_snakebots_formed },
             })
         );
         return Ok(());
@@ -460,7 +481,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         scenario.engine.name()
     );
     println!(
-        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>5} {:>14} {:>16}",
+        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>10} {:>9} {:>5} {:>12} {:>12} {:>14}",
         "run",
         "best fitness",
         "cleared",
@@ -468,13 +489,16 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         "robust",
         "median fitness",
         "first clear, s",
+        "Snakebots",
+        "in chain",
         "pick",
         "pick clears",
-        "pick median"
+        "pick median",
+        "pick in chain"
     );
     for r in &evolved {
         println!(
-            "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>5} {:>14} {:>16}",
+            "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>10} {:>9} {:>5} {:>12} {:>12} {:>14}",
             r.run,
             r.best_fitness,
             r.cleared_in_evolution,
@@ -482,20 +506,30 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
             r.robust,
             r.rerun_median_fitness,
             opt(r.rerun_median_first_cleared_s),
+            r.rerun_median_snakebots_formed,
+            r.rerun_robots_cleared_in_chain,
             r.pick_rank,
             format!("{}/{per}", r.pick_rerun_seeds_cleared),
-            r.pick_rerun_median_fitness
+            r.pick_rerun_median_fitness,
+            r.pick_rerun_robots_cleared_in_chain
         );
     }
     println!(
-        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16}",
+        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>10} {:>9}",
         "Alg.1",
         "-",
         "-",
         format!("{}/{per}", alg.seeds_cleared),
         "-",
         alg.median_fitness,
-        opt(alg.median_first_cleared_s)
+        opt(alg.median_first_cleared_s),
+        alg.median_snakebots_formed,
+        alg.robots_cleared_in_chain
+    );
+    println!(
+        "Snakebots: the median number that started moving in a re-run; in chain: robots, over \
+         the re-runs, that crossed the last high wall while docked (the walls should let only \
+         single robots through)"
     );
     println!(
         "pick: the hall of fame's genome (by rank) that cleared most often on {per} other seeds, \
@@ -639,6 +673,7 @@ mod tests {
             fitnesses: Vec::new(),
             median_first_cleared_s: None,
             robots_cleared_in_chain: 0,
+            median_snakebots_formed: 0.0,
         };
         let hall = [
             tried(2, 400.0),

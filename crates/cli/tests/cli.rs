@@ -433,7 +433,20 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
             "{r}"
         );
         assert!(r["pick_rerun_seeds_cleared"].as_u64().unwrap() <= 2, "{r}");
+        // Each genome's re-runs report how many Snakebots it builds and whether
+        // any robot got through the high walls inside one (none can in 20 s).
+        for who in ["rerun", "pick_rerun"] {
+            assert_eq!(r[format!("{who}_robots_cleared_in_chain")], 0, "{r}");
+            assert!(
+                r[format!("{who}_median_snakebots_formed")]
+                    .as_f64()
+                    .unwrap()
+                    >= 0.0,
+                "{r}"
+            );
+        }
     }
+    assert_eq!(report["algorithm1"]["robots_cleared_in_chain"], 0);
     assert!(report["picks_robust"].as_u64().unwrap() <= 2);
     // The finished runs confirmed on the other engine: the same evolutions, each
     // reported with its own seed even when the folders are swapped, as when a run
