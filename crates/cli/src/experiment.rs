@@ -313,7 +313,7 @@ impl Figures {
             self.robots_cleared_in_chain
         );
         println!(
-            "    Snakebots moving  median {} a trial",
+            "    Snakebots that moved  median {} a trial",
             self.median_snakebots_formed
         );
     }
