@@ -28,7 +28,7 @@ use smallvec::SmallVec;
 
 use super::{Connector, Engine, Pose};
 use crate::arena::{Arena, BoxKind, WallBox};
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::{RobotSpec, Scenario, ScenarioError};
 
 /// At most this many contact sweeps a step; a crowd pressed together settles in
 /// a few.
@@ -340,7 +340,7 @@ impl Flat {
                 .map(|&(x, y, heading)| Disc::at(x, y, heading))
                 .collect(),
             walls: arena.walls.clone(),
-            strips: WallStrips::new(&arena.walls, r.ir_range + r.diameter + WallStrips::SLACK),
+            strips: WallStrips::new(&arena.walls, WallStrips::reach(r)),
             lintels: arena.lintels.iter().map(|l| l.footprint).collect(),
             radius: r.diameter / 2.0,
             track: r.wheel_track,
@@ -797,6 +797,12 @@ impl WallStrips {
     /// Added to the farthest a disc reaches (a ray's end), a margin for rounding.
     const SLACK: f64 = 0.01;
 
+    /// How far from a disc's centre the strips must hold walls: as far as the rays
+    /// look for walls (the IR range and the diameter, as in `ir`), and the slack.
+    fn reach(robot: &RobotSpec) -> f64 {
+        robot.ir_range + robot.diameter + Self::SLACK
+    }
+
     fn new(walls: &[WallBox], reach: f64) -> Self {
         if walls.is_empty() {
             return Self {
@@ -1148,8 +1154,7 @@ mod tests {
     fn wall_strips_list_every_wall_within_reach_in_order() {
         let scenario = Scenario::built_in("corridor").expect("built in");
         let walls = Arena::new(&scenario).walls;
-        let r = &scenario.robot;
-        let reach = r.ir_range + r.diameter + WallStrips::SLACK;
+        let reach = WallStrips::reach(&scenario.robot);
         let strips = WallStrips::new(&walls, reach);
         let mut x = -1.0;
         while x < scenario.arena.length + 1.0 {
