@@ -72,6 +72,7 @@ struct EvolvedRun {
     rerun_median_first_cleared_s: Option<f64>,
     rerun_robots_cleared_in_chain: usize,
     rerun_median_snakebots_formed: f64,
+    rerun_median_snakebots_at_once: f64,
     /// The rank in the hall of fame of the genome that cleared most often on the
     /// selection seeds (0 is the best).
     pick_rank: usize,
@@ -82,6 +83,7 @@ struct EvolvedRun {
     pick_rerun_median_first_cleared_s: Option<f64>,
     pick_rerun_robots_cleared_in_chain: usize,
     pick_rerun_median_snakebots_formed: f64,
+    pick_rerun_median_snakebots_at_once: f64,
 }
 
 /// The first of the seeds the hall of fame is re-run on to pick from it, clear of
@@ -151,6 +153,7 @@ pub struct SeedFigures {
     median_first_snakebot_s: Option<f64>,
     median_reconfiguration_s: Option<f64>,
     median_max_snakebot_size: f64,
+    median_snakebots_at_once: f64,
     robots_cleared_in_chain: usize,
     max_dock_yaw_deg: f64,
     seeds_toppled: usize,
@@ -179,6 +182,10 @@ impl SeedFigures {
                 o.iter().filter_map(|o| o.reconfiguration_s).collect(),
             ),
             median_max_snakebot_size: med(o.iter().map(|o| o.max_snakebot_size as f64).collect()),
+            median_snakebots_at_once: med(o
+                .iter()
+                .map(|o| o.max_snakebots_at_once as f64)
+                .collect()),
             robots_cleared_in_chain: o.iter().map(|o| o.robots_cleared_in_chain).sum(),
             max_dock_yaw_deg: o.iter().map(|o| o.max_dock_yaw_deg).fold(0.0, f64::max),
             seeds_toppled: o.iter().filter(|o| o.modules_toppled > 0).count(),
@@ -195,7 +202,7 @@ impl SeedFigures {
             .unwrap_or(5);
         let opt = |v: Option<f64>| v.map_or(String::from("-"), |v| format!("{v:.0}"));
         println!(
-            "{first:>width$} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9} {:>8}",
+            "{first:>width$} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>7} {:>8} {:>9} {:>8}",
             "cleared",
             "first",
             "robots",
@@ -205,13 +212,14 @@ impl SeedFigures {
             "Snakebot",
             "reconfig",
             "largest",
+            "at once",
             "in chain",
             "yaw, deg",
             "toppled"
         );
         for (name, r) in rows {
             println!(
-                "{name:>width$} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>8} {:>9.1} {:>8}",
+                "{name:>width$} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>9} {:>8} {:>7} {:>7} {:>8} {:>9.1} {:>8}",
                 format!("{}/{}", r.seeds_cleared, r.seeds),
                 opt(r.median_first_cleared_s),
                 r.median_robots_cleared,
@@ -221,6 +229,7 @@ impl SeedFigures {
                 opt(r.median_first_snakebot_s),
                 opt(r.median_reconfiguration_s),
                 r.median_max_snakebot_size,
+                r.median_snakebots_at_once,
                 r.robots_cleared_in_chain,
                 r.max_dock_yaw_deg,
                 format!("{}/{}", r.seeds_toppled, r.seeds)
@@ -230,7 +239,7 @@ impl SeedFigures {
             "cleared: seeds where a robot cleared all obstacles; first: first clear, s; robots: robots \
              cleared; visited: checkpoints visited; between: checkpoints between the low walls; Snakebot: first moving Snakebot, s; \
              reconfig: first dock request to first moving Snakebot, s; largest: modules of the \
-             largest; in chain: robots, summed over seeds, that cleared while docked; yaw: the \
+             largest; at once: the most Snakebots moving at one time; in chain: robots, summed over seeds, that cleared while docked; yaw: the \
              largest yaw between docked modules, over seeds; toppled: seeds where a moving \
              Snakebot fell onto its side. Medians over seeds, times over the seeds where they \
              happened."
@@ -266,6 +275,8 @@ pub struct Figures {
     /// Median number of Snakebots that started moving in a trial: how many the
     /// rule builds.
     pub median_snakebots_formed: f64,
+    /// Median of the most Snakebots moving at one time in a trial.
+    pub median_snakebots_at_once: f64,
 }
 
 impl Figures {
@@ -281,6 +292,13 @@ impl Figures {
             robots_cleared_in_chain: outcomes.iter().map(|o| o.robots_cleared_in_chain).sum(),
             median_snakebots_formed: median(
                 outcomes.iter().map(|o| o.snakebots_formed as f64).collect(),
+            )
+            .unwrap_or(0.0),
+            median_snakebots_at_once: median(
+                outcomes
+                    .iter()
+                    .map(|o| o.max_snakebots_at_once as f64)
+                    .collect(),
             )
             .unwrap_or(0.0),
             fitnesses,
@@ -313,8 +331,8 @@ impl Figures {
             self.robots_cleared_in_chain
         );
         println!(
-            "    Snakebots that moved  median {} a trial",
-            self.median_snakebots_formed
+            "    Snakebots that moved  median {} a trial, {} at once",
+            self.median_snakebots_formed, self.median_snakebots_at_once
         );
     }
 }
@@ -444,6 +462,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
                 rerun_median_first_cleared_s: f.median_first_cleared_s,
                 rerun_robots_cleared_in_chain: f.robots_cleared_in_chain,
                 rerun_median_snakebots_formed: f.median_snakebots_formed,
+                rerun_median_snakebots_at_once: f.median_snakebots_at_once,
                 pick_rank: *pick,
                 pick_selection_seeds_cleared: *picked,
                 pick_rerun_seeds_cleared: p.seeds_cleared,
@@ -452,6 +471,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
                 pick_rerun_median_first_cleared_s: p.median_first_cleared_s,
                 pick_rerun_robots_cleared_in_chain: p.robots_cleared_in_chain,
                 pick_rerun_median_snakebots_formed: p.median_snakebots_formed,
+                pick_rerun_median_snakebots_at_once: p.median_snakebots_at_once,
             }
         })
         .collect();
@@ -469,7 +489,8 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
                                 "median_fitness": alg.median_fitness,
                                 "median_first_cleared_s": alg.median_first_cleared_s,
                                 "robots_cleared_in_chain": alg.robots_cleared_in_chain,
-                                "median_snakebots_formed": alg.median_snakebots_formed },
+                                "median_snakebots_formed": alg.median_snakebots_formed,
+                                "median_snakebots_at_once": alg.median_snakebots_at_once },
             })
         );
         return Ok(());
@@ -481,7 +502,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         scenario.engine.name()
     );
     println!(
-        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>10} {:>9} {:>5} {:>12} {:>12} {:>14}",
+        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>10} {:>8} {:>9} {:>5} {:>12} {:>12} {:>14}",
         "run",
         "best fitness",
         "cleared",
@@ -490,6 +511,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         "median fitness",
         "first clear, s",
         "Snakebots",
+        "at once",
         "in chain",
         "pick",
         "pick clears",
@@ -498,7 +520,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
     );
     for r in &evolved {
         println!(
-            "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>10} {:>9} {:>5} {:>12} {:>12} {:>14}",
+            "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>10} {:>8} {:>9} {:>5} {:>12} {:>12} {:>14}",
             r.run,
             r.best_fitness,
             r.cleared_in_evolution,
@@ -507,6 +529,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
             r.rerun_median_fitness,
             opt(r.rerun_median_first_cleared_s),
             r.rerun_median_snakebots_formed,
+            r.rerun_median_snakebots_at_once,
             r.rerun_robots_cleared_in_chain,
             r.pick_rank,
             format!("{}/{per}", r.pick_rerun_seeds_cleared),
@@ -515,7 +538,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         );
     }
     println!(
-        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>10} {:>9}",
+        "{:>5} {:>12} {:>9} {:>14} {:>8} {:>16} {:>16} {:>10} {:>8} {:>9}",
         "Alg.1",
         "-",
         "-",
@@ -524,10 +547,12 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         alg.median_fitness,
         opt(alg.median_first_cleared_s),
         alg.median_snakebots_formed,
+        alg.median_snakebots_at_once,
         alg.robots_cleared_in_chain
     );
     println!(
-        "Snakebots: the median number that started moving in a re-run; in chain: robots, over \
+        "Snakebots: the median number that started moving in a re-run; at once: the median of \
+         the most moving at one time; in chain: robots, over \
          the re-runs, that crossed the last high wall while docked (the walls should let only \
          single robots through)"
     );
@@ -674,6 +699,7 @@ mod tests {
             median_first_cleared_s: None,
             robots_cleared_in_chain: 0,
             median_snakebots_formed: 0.0,
+            median_snakebots_at_once: 0.0,
         };
         let hall = [
             tried(2, 400.0),

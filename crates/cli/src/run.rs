@@ -209,8 +209,8 @@ fn print_human(s: &Summary) {
             format!("the first moved after {t:.1} s")
         });
         println!(
-            "  Snakebots        {} formed, largest {} modules, {} docks; {first}",
-            o.snakebots_formed, o.max_snakebot_size, o.docking_events
+            "  Snakebots        {} formed, at most {} at once, largest {} modules, {} docks; {first}",
+            o.snakebots_formed, o.max_snakebots_at_once, o.max_snakebot_size, o.docking_events
         );
         if let Some(t) = o.reconfiguration_s {
             println!(

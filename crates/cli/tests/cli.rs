@@ -437,13 +437,10 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
         // any robot got through the high walls inside one (none can in 20 s).
         for who in ["rerun", "pick_rerun"] {
             assert_eq!(r[format!("{who}_robots_cleared_in_chain")], 0, "{r}");
-            assert!(
-                r[format!("{who}_median_snakebots_formed")]
-                    .as_f64()
-                    .unwrap()
-                    >= 0.0,
-                "{r}"
-            );
+            for figure in ["snakebots_formed", "snakebots_at_once"] {
+                let v = &r[format!("{who}_median_{figure}")];
+                assert!(v.as_f64().is_some_and(|v| v >= 0.0), "{figure}: {r}");
+            }
         }
     }
     assert_eq!(report["algorithm1"]["robots_cleared_in_chain"], 0);

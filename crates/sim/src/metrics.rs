@@ -43,6 +43,9 @@ pub struct Metrics {
     pub escaped: Vec<bool>,
     /// Snakebots that started moving: heads that entered state 1.
     pub snakebots_formed: usize,
+    /// The most Snakebots seen moving at one time, each counted by the head that
+    /// started it (so the parts of a chain that breaks up on the move are not).
+    pub max_snakebots_at_once: usize,
     /// Modules of the largest moving Snakebot seen.
     pub max_snakebot_size: usize,
     /// When the first Snakebot started moving.
@@ -59,6 +62,8 @@ pub struct Metrics {
     /// Snakebot.
     pub toppled: Vec<bool>,
     moving: Vec<bool>,
+    /// Per robot, whether it heads a moving Snakebot that it started.
+    leading: Vec<bool>,
     /// Seconds spent in each state 0..=4, summed over robots.
     pub state_time_s: [f64; 5],
     /// Changes of state, counted by (from, to).
@@ -94,6 +99,7 @@ impl Metrics {
             reached_x: vec![f64::NEG_INFINITY; robots],
             escaped: vec![false; robots],
             snakebots_formed: 0,
+            max_snakebots_at_once: 0,
             max_snakebot_size: 0,
             first_snakebot_at: None,
             first_request_at: None,
@@ -101,6 +107,7 @@ impl Metrics {
             max_dock_yaw: 0.0,
             toppled: vec![false; robots],
             moving: vec![false; robots],
+            leading: vec![false; robots],
             state_time_s: [0.0; 5],
             transitions: BTreeMap::new(),
             states: vec![None; robots],
@@ -127,11 +134,16 @@ impl Metrics {
         let (moving, docked_to): (Vec<bool>, Vec<Option<usize>>) = robots.unzip();
         for (i, &m) in moving.iter().enumerate() {
             // A head is a moving module that holds nobody's rear.
-            if m && !self.moving[i] && docked_to[i].is_none() {
+            let head = m && docked_to[i].is_none();
+            if head && !self.moving[i] {
                 self.snakebots_formed += 1;
                 self.first_snakebot_at.get_or_insert(time);
+                self.leading[i] = true;
             }
+            self.leading[i] &= head;
         }
+        let leading = self.leading.iter().filter(|&&l| l).count();
+        self.max_snakebots_at_once = self.max_snakebots_at_once.max(leading);
         // Each moving head's chain: follow the docks back from every module.
         for i in 0..moving.len() {
             if !moving[i] || docked_to[i].is_some() {
@@ -281,6 +293,9 @@ pub struct Outcome {
     pub robots_escaped: usize,
     /// Snakebots that started moving.
     pub snakebots_formed: usize,
+    /// The most Snakebots moving at one time, each counted by the head that
+    /// started it (§5: the evolved rules mostly formed two or three).
+    pub max_snakebots_at_once: usize,
     /// Modules of the largest moving Snakebot.
     pub max_snakebot_size: usize,
     /// When the first Snakebot started moving, seconds.
@@ -313,6 +328,46 @@ mod tests {
     use super::*;
     use crate::scenario::Scenario;
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn snakebots_are_counted_as_they_start_and_as_many_as_move_at_once() {
+        let arena = Arena::new(&Scenario::corridor());
+        let look = |m: &mut Metrics, t, moving: [bool; 4], docked_to: [Option<usize>; 4]| {
+            m.observe_chains(t, moving.into_iter().zip(docked_to));
+            (
+                m.snakebots_formed,
+                m.max_snakebots_at_once,
+                m.max_snakebot_size,
+            )
+        };
+        // Two chains, robot 1 holding robot 0 and robot 3 holding robot 2: one
+        // moves, then both, then only the second.
+        let mut m = Metrics::new(&arena, 0.1, 4);
+        let two = [None, Some(0), None, Some(2)];
+        assert_eq!(
+            look(&mut m, 1.0, [true, true, false, false], two),
+            (1, 1, 2)
+        );
+        assert_eq!(look(&mut m, 2.0, [true; 4], two), (2, 2, 2));
+        assert_eq!(
+            look(&mut m, 3.0, [false, false, true, true], two),
+            (2, 2, 2)
+        );
+        assert_eq!(m.first_snakebot_at, Some(1.0));
+        // One chain of three breaking up on the move: the middle module leaves, and
+        // the tail, still moving, heads what is left, but started no Snakebot.
+        let mut m = Metrics::new(&arena, 0.1, 4);
+        let three = [None, Some(0), Some(1), None];
+        assert_eq!(
+            look(&mut m, 1.0, [true, true, true, false], three),
+            (1, 1, 3)
+        );
+        let broken = [None, None, None, None];
+        assert_eq!(
+            look(&mut m, 2.0, [true, false, true, false], broken),
+            (1, 1, 3)
+        );
+    }
 
     #[test]
     fn a_robot_visits_exactly_the_checkpoints_within_the_radius() {

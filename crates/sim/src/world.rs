@@ -348,6 +348,7 @@ impl World {
             max_x: m.max_x,
             robots_escaped: m.escaped.iter().filter(|e| **e).count(),
             snakebots_formed: m.snakebots_formed,
+            max_snakebots_at_once: m.max_snakebots_at_once,
             max_snakebot_size: m.max_snakebot_size,
             first_snakebot_s: m.first_snakebot_at,
             reconfiguration_s: m
