@@ -11,9 +11,7 @@ use snakeswarm_sim::scenario::EngineKind;
 use snakeswarm_sim::{Outcome, World};
 
 use crate::cluster::{Cluster, Remote};
-use crate::output::{
-    KeptTrials, TrialKey, load_scenario_on, run_kept_trials, run_trials, trial_identity,
-};
+use crate::output::{KeptTrials, TrialKey, load_scenario_on, run_kept_trials, trial_identity};
 
 /// `snakeswarm experiment` subcommands.
 #[derive(Subcommand)]
@@ -28,8 +26,8 @@ pub enum ExperimentCommand {
 /// Arguments of `snakeswarm experiment evolve`.
 #[derive(Args)]
 pub struct EvolveRunsArgs {
-    /// Folder for the runs (`run-00`, `run-01`, ...); an interrupted experiment
-    /// picks up where it stopped.
+    /// Folder for the runs (`run-00`, `run-01`, ...) and, in `judged/`, every
+    /// finished judging trial; an interrupted experiment picks up where it stopped.
     #[arg(long)]
     out: std::path::PathBuf,
     /// Independent evolutions; each one's seed is derived from `--seed`.
@@ -402,7 +400,18 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
             None => World::with_controller(scenario.clone(), seed, ControllerKind::Hormone),
         };
         w.run_until(seconds, |_| {});
-        w.outcome()
+        Ok(w.outcome())
+    };
+    // Judging costs hours in 3D, so each trial is kept as it ends. A kept trial is
+    // known by its scenario, seed and genome, so runs added to the experiment
+    // later, or folders swapped, never take another's.
+    let kept = KeptTrials::open(&a.out.join("judged"))?;
+    let key = |label: String, scenario: &snakeswarm_sim::Scenario, genome: &str, seed| TrialKey {
+        label,
+        identity: format!(
+            "{}# genome\n{genome}",
+            trial_identity(scenario, seed, seconds)
+        ),
     };
     let per = a.rerun_seeds as usize;
     // One trial a genome is a lottery, so the best is often a lucky draw. Each
@@ -410,7 +419,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
     // engine it evolved in, and the genome that clears most often there (then
     // the one with the highest median fitness, then the higher ranked) is judged
     // beside the best on the fresh seeds.
-    let halls: Vec<Vec<Rule>> = runs
+    let halls: Vec<Vec<(String, Rule)>> = runs
         .iter()
         .map(|(_, _, dir, _, _)| hall_of_fame(&dir.join("hall_of_fame.json")))
         .collect::<Result<_>>()?;
@@ -418,9 +427,16 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         .flat_map(|(r, hall)| (0..hall.len()).map(move |h| (r, h)))
         .flat_map(|(r, h)| (0..a.rerun_seeds).map(move |s| (r, h, SELECTION_SEEDS + s)))
         .collect();
-    let selection = run_trials(a.threads, &jobs, |&(r, h, seed)| {
-        trial(&evolution, Some(&halls[r][h]), seed)
-    })?;
+    let selection = run_kept_trials(
+        a.threads,
+        &jobs,
+        Some(&kept),
+        |&(r, h, seed)| {
+            let label = format!("run-{:02}-hall-{h}-seed-{seed}", runs[r].0);
+            key(label, &evolution, &halls[r][h].0, seed)
+        },
+        |&(r, h, seed)| trial(&evolution, Some(&halls[r][h].1), seed),
+    )?;
     let mut tried = selection.chunks(per);
     let picks: Vec<(usize, usize)> = halls
         .iter()
@@ -431,21 +447,45 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         })
         .collect();
     // Re-run every best, every pick and Algorithm 1 on the same fresh seeds.
-    let mut rules: Vec<Rule> = Vec::new();
-    for (r, (_, _, dir, _, _)) in runs.iter().enumerate() {
-        rules.push(Rule::Custom(Arc::new(GenomeRule::from_file(
-            &dir.join("best.xml"),
-        )?)));
-        rules.push(halls[r][picks[r].0].clone());
+    let mut rules: Vec<(String, String, Rule)> = Vec::new();
+    for (r, (k, _, dir, _, _)) in runs.iter().enumerate() {
+        let path = dir.join("best.xml");
+        let xml = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let best = GenomeRule::from_xml(&xml, &path.display().to_string())?;
+        rules.push((
+            format!("run-{k:02}-best"),
+            xml,
+            Rule::Custom(Arc::new(best)),
+        ));
+        let (xml, pick) = halls[r][picks[r].0].clone();
+        rules.push((format!("run-{k:02}-pick"), xml, pick));
     }
     let jobs: Vec<(Option<usize>, u64)> = (0..rules.len())
         .map(Some)
         .chain([None])
         .flat_map(|r| (0..a.rerun_seeds).map(move |s| (r, 1_000_000 + s)))
         .collect();
-    let outcomes = run_trials(a.threads, &jobs, |&(r, seed)| {
-        trial(&scenario, r.map(|r| &rules[r]), seed)
-    })?;
+    let outcomes = run_kept_trials(
+        a.threads,
+        &jobs,
+        Some(&kept),
+        |&(r, seed)| match r {
+            Some(r) => key(
+                format!("{}-seed-{seed}", rules[r].0),
+                &scenario,
+                &rules[r].1,
+                seed,
+            ),
+            None => key(
+                format!("algorithm1-seed-{seed}"),
+                &scenario,
+                "Algorithm 1",
+                seed,
+            ),
+        },
+        |&(r, seed)| trial(&scenario, r.map(|r| &rules[r].2), seed),
+    )?;
     let robust_on = |f: &Figures| f.seeds_cleared as f64 >= a.robust_share * per as f64;
     let evolved: Vec<EvolvedRun> = (runs.iter().zip(&picks))
         .zip(outcomes.chunks(2 * per))
@@ -661,8 +701,8 @@ fn most_robust(tried: &[Figures]) -> usize {
     pick
 }
 
-/// A run's hall of fame, best first, as rules a robot can run.
-fn hall_of_fame(path: &std::path::Path) -> Result<Vec<snakeswarm_sim::robot::Rule>> {
+/// A run's hall of fame, best first: each genome's XML and the rule a robot runs.
+fn hall_of_fame(path: &std::path::Path) -> Result<Vec<(String, snakeswarm_sim::robot::Rule)>> {
     use snakeswarm_sim::robot::{GenomeRule, Rule};
     #[derive(serde::Deserialize)]
     struct Entry {
@@ -679,9 +719,8 @@ fn hall_of_fame(path: &std::path::Path) -> Result<Vec<snakeswarm_sim::robot::Rul
     entries
         .iter()
         .map(|e| {
-            Ok(Rule::Custom(Arc::new(GenomeRule::from_xml(
-                &e.xml, &origin,
-            )?)))
+            let rule = GenomeRule::from_xml(&e.xml, &origin)?;
+            Ok((e.xml.clone(), Rule::Custom(Arc::new(rule))))
         })
         .collect()
 }

@@ -445,6 +445,29 @@ fn an_evolution_experiment_reports_its_runs_and_picks_up_where_it_stopped() {
     }
     assert_eq!(report["algorithm1"]["robots_cleared_in_chain"], 0);
     assert!(report["picks_robust"].as_u64().unwrap() <= 2);
+    // Every judging trial is kept as it ends, and a later call takes it from there
+    // rather than run it again: Algorithm 1's kept trials, doctored, show through.
+    let mut doctored = 0;
+    for entry in std::fs::read_dir(dir.join("judged")).unwrap() {
+        let path = entry.unwrap().path();
+        if path
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .starts_with("algorithm1-")
+        {
+            let mut kept: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+            kept["result"]["fitness"] = 12345.0.into();
+            std::fs::write(&path, serde_json::to_vec(&kept).unwrap()).unwrap();
+            doctored += 1;
+        }
+    }
+    assert_eq!(doctored, 2, "one kept trial of Algorithm 1 per fresh seed");
+    assert_eq!(
+        experiment("2", "2")["algorithm1"]["median_fitness"],
+        12345.0
+    );
     // The finished runs confirmed on the other engine: the same evolutions, each
     // reported with its own seed even when the folders are swapped, as when a run
     // evolved elsewhere is put in an experiment to be judged.
