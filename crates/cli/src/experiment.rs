@@ -345,7 +345,7 @@ pub fn experiment(command: ExperimentCommand, cluster: Option<&Cluster>) -> Resu
 }
 
 fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
-    use snakeswarm_sim::robot::{GenomeRule, Rule};
+    use snakeswarm_sim::robot::Rule;
     if a.runs == 0 || a.rerun_seeds == 0 {
         bail!("--runs and --rerun-seeds must be at least 1");
     }
@@ -419,7 +419,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
     // engine it evolved in, and the genome that clears most often there (then
     // the one with the highest median fitness, then the higher ranked) is judged
     // beside the best on the fresh seeds.
-    let halls: Vec<Vec<(String, Rule)>> = runs
+    let halls: Vec<Vec<Genome>> = runs
         .iter()
         .map(|(_, _, dir, _, _)| hall_of_fame(&dir.join("hall_of_fame.json")))
         .collect::<Result<_>>()?;
@@ -433,9 +433,9 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         Some(&kept),
         |&(r, h, seed)| {
             let label = format!("run-{:02}-hall-{h}-seed-{seed}", runs[r].0);
-            key(label, &evolution, &halls[r][h].0, seed)
+            key(label, &evolution, &halls[r][h].xml, seed)
         },
-        |&(r, h, seed)| trial(&evolution, Some(&halls[r][h].1), seed),
+        |&(r, h, seed)| trial(&evolution, Some(&halls[r][h].rule), seed),
     )?;
     let mut tried = selection.chunks(per);
     let picks: Vec<(usize, usize)> = halls
@@ -447,19 +447,16 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
         })
         .collect();
     // Re-run every best, every pick and Algorithm 1 on the same fresh seeds.
-    let mut rules: Vec<(String, String, Rule)> = Vec::new();
+    let mut rules: Vec<(String, Genome)> = Vec::new();
     for (r, (k, _, dir, _, _)) in runs.iter().enumerate() {
         let path = dir.join("best.xml");
         let xml = std::fs::read_to_string(&path)
             .with_context(|| format!("cannot read {}", path.display()))?;
-        let best = GenomeRule::from_xml(&xml, &path.display().to_string())?;
         rules.push((
             format!("run-{k:02}-best"),
-            xml,
-            Rule::Custom(Arc::new(best)),
+            Genome::from_xml(xml, &path.display().to_string())?,
         ));
-        let (xml, pick) = halls[r][picks[r].0].clone();
-        rules.push((format!("run-{k:02}-pick"), xml, pick));
+        rules.push((format!("run-{k:02}-pick"), halls[r][picks[r].0].clone()));
     }
     let jobs: Vec<(Option<usize>, u64)> = (0..rules.len())
         .map(Some)
@@ -474,7 +471,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
             Some(r) => key(
                 format!("{}-seed-{seed}", rules[r].0),
                 &scenario,
-                &rules[r].1,
+                &rules[r].1.xml,
                 seed,
             ),
             None => key(
@@ -484,7 +481,7 @@ fn evolve_runs(a: EvolveRunsArgs, cluster: Option<&Cluster>) -> Result<()> {
                 seed,
             ),
         },
-        |&(r, seed)| trial(&scenario, r.map(|r| &rules[r].2), seed),
+        |&(r, seed)| trial(&scenario, r.map(|r| &rules[r].1.rule), seed),
     )?;
     let robust_on = |f: &Figures| f.seeds_cleared as f64 >= a.robust_share * per as f64;
     let evolved: Vec<EvolvedRun> = (runs.iter().zip(&picks))
@@ -701,9 +698,24 @@ fn most_robust(tried: &[Figures]) -> usize {
     pick
 }
 
-/// A run's hall of fame, best first: each genome's XML and the rule a robot runs.
-fn hall_of_fame(path: &std::path::Path) -> Result<Vec<(String, snakeswarm_sim::robot::Rule)>> {
-    use snakeswarm_sim::robot::{GenomeRule, Rule};
+/// A genome to judge: its XML, which names its kept trials, and the rule it runs.
+#[derive(Clone)]
+struct Genome {
+    xml: String,
+    rule: snakeswarm_sim::robot::Rule,
+}
+
+impl Genome {
+    /// Compiles `xml`; `origin` names its source in errors.
+    fn from_xml(xml: String, origin: &str) -> Result<Self> {
+        use snakeswarm_sim::robot::{GenomeRule, Rule};
+        let rule = Rule::Custom(Arc::new(GenomeRule::from_xml(&xml, origin)?));
+        Ok(Self { xml, rule })
+    }
+}
+
+/// A run's hall of fame, best first.
+fn hall_of_fame(path: &std::path::Path) -> Result<Vec<Genome>> {
     #[derive(serde::Deserialize)]
     struct Entry {
         xml: String,
@@ -717,11 +729,8 @@ fn hall_of_fame(path: &std::path::Path) -> Result<Vec<(String, snakeswarm_sim::r
     }
     let origin = path.display().to_string();
     entries
-        .iter()
-        .map(|e| {
-            let rule = GenomeRule::from_xml(&e.xml, &origin)?;
-            Ok((e.xml.clone(), Rule::Custom(Arc::new(rule))))
-        })
+        .into_iter()
+        .map(|e| Genome::from_xml(e.xml, &origin))
         .collect()
 }
 
