@@ -110,12 +110,16 @@ impl Rapier3d {
         );
         // A thin shell: I = 2/3 m r^2 about its centre.
         let inertia = 2.0 / 3.0 * shell_mass * shell_radius * shell_radius;
+        let ccd = p.soft_ccd_prediction as f32;
         let mut robots = Vec::with_capacity(starts.len());
         for &(x, y, heading) in starts {
             let centre = Vec3::new(x as f32, y as f32, wheel_radius - axle_z);
             let rot = Rotation::from_rotation_z(heading as f32);
-            let shell =
-                world.insert_body(RigidBodyBuilder::dynamic().pose(Pose3::from_parts(centre, rot)));
+            let shell = world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .soft_ccd_prediction(ccd)
+                    .pose(Pose3::from_parts(centre, rot)),
+            );
             let anchors = [1.0_f32, -1.0]
                 .map(|side| Vec3::new(0.0, side * r.wheel_track as f32 / 2.0, axle_z));
             let shell_props = MassProperties::new(com, shell_mass, Vec3::splat(inertia));
@@ -143,6 +147,7 @@ impl Rapier3d {
                 WheelModel::Bodies => Some(anchors.map(|anchor| {
                     let wheel = world.insert_body(
                         RigidBodyBuilder::dynamic()
+                            .soft_ccd_prediction(ccd)
                             .pose(Pose3::from_parts(centre + rot * anchor, rot)),
                     );
                     world.insert_collider(wheel_collider().mass(r.wheel_mass as f32), Some(wheel));

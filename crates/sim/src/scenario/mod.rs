@@ -265,6 +265,14 @@ pub struct PhysicsSpec {
     /// 60). Softer contacts let a shell sink further into what it is pushed against.
     #[serde(default = "default_static_contact_hz")]
     pub static_contact_hz: f64,
+    /// How far along its path each robot body's contacts are looked for in one
+    /// physics step, metres (rapier's soft continuous collision detection); 0, the
+    /// default, turns it off. Without it a contact is found only once the bodies
+    /// are within rapier's prediction distance (2 mm at a length unit of 0.1 m),
+    /// so a module swung down by its chain at ~1 m/s sinks a centimetre into a
+    /// wall's edge before the solver sees it (docs/checks.md).
+    #[serde(default)]
+    pub soft_ccd_prediction: f64,
     /// How the 3D engine models a robot's wheels (`"bodies"` by default).
     #[serde(default)]
     pub wheels: WheelModel,

@@ -275,6 +275,7 @@ impl Scenario {
         positive("physics.wheel_motor_factor", p.wheel_motor_factor)?;
         positive("physics.length_unit", p.length_unit)?;
         positive("physics.static_contact_hz", p.static_contact_hz)?;
+        non_negative("physics.soft_ccd_prediction", p.soft_ccd_prediction)?;
         non_negative("physics.shell_pitch_damping", p.shell_pitch_damping)?;
         fraction("physics.flat_noise", p.flat_noise, true)?;
         if self.trial_seconds < p.control_step {
