@@ -305,7 +305,7 @@ impl Watch {
                 });
             }
             for w in &self.walls {
-                let depth = sunk_depth(w, [x, y, z], self.radius);
+                let depth = w.shell_depth([x, y, z], self.radius);
                 self.deepest = self.deepest.max(depth);
                 if depth > limits.penetration {
                     note(&mut self.sunk[i], &mut self.notes, || {
@@ -360,56 +360,5 @@ fn note(seen: &mut bool, notes: &mut Vec<String>, what: impl FnOnce() -> String)
     if !*seen {
         *seen = true;
         notes.push(what());
-    }
-}
-
-/// How far, metres, a sphere of `radius` at `c` reaches into the wall box `w`
-/// (standing on the floor, up to its height); 0 when it does not touch it.
-fn sunk_depth(w: &WallBox, c: [f64; 3], radius: f64) -> f64 {
-    let lo = [w.x_min, w.y_min, 0.0];
-    let hi = [w.x_max, w.y_max, w.height];
-    let inside = (0..3).all(|k| c[k] >= lo[k] && c[k] <= hi[k]);
-    if inside {
-        // The centre is in the wall: the shell reaches through to the nearest face.
-        let to_face = (0..3)
-            .map(|k| (c[k] - lo[k]).min(hi[k] - c[k]))
-            .fold(f64::INFINITY, f64::min);
-        return radius + to_face;
-    }
-    let gap: f64 = (0..3)
-        .map(|k| (lo[k] - c[k]).max(c[k] - hi[k]).max(0.0).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    (radius - gap).max(0.0)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use snakeswarm_sim::arena::BoxKind;
-
-    const WALL: WallBox = WallBox {
-        x_min: 1.0,
-        x_max: 1.1,
-        y_min: 0.0,
-        y_max: 1.0,
-        height: 0.04,
-        kind: BoxKind::Low,
-    };
-
-    #[test]
-    fn a_shell_touching_or_on_top_of_a_wall_is_not_sunk_into_it() {
-        assert!(sunk_depth(&WALL, [0.965, 0.5, 0.035], 0.035) < 1e-12);
-        assert!(sunk_depth(&WALL, [1.05, 0.5, 0.075], 0.035) < 1e-12);
-        assert_eq!(sunk_depth(&WALL, [0.9, 0.5, 0.035], 0.035), 0.0);
-    }
-
-    #[test]
-    fn a_shell_pushed_into_a_wall_is_sunk_by_its_overlap() {
-        let d = sunk_depth(&WALL, [0.985, 0.5, 0.035], 0.035);
-        assert!((d - 0.02).abs() < 1e-9, "{d}");
-        // Centre inside, 1 cm from the west face: the shell reaches 4.5 cm in.
-        let d = sunk_depth(&WALL, [1.01, 0.5, 0.02], 0.035);
-        assert!((d - 0.045).abs() < 1e-9, "{d}");
     }
 }

@@ -36,7 +36,7 @@ pub struct ClimbArgs {
     /// Trials at once (0: one per core); results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
-    /// Print `{"cells": [{"length", "height_cm", "crossed", "seeds"}, ...]}`.
+    /// Print `{"cells": [{"length", "height_cm", "crossed", "seeds", ...}, ...]}`.
     #[arg(long)]
     json: bool,
 }
@@ -51,6 +51,8 @@ struct Cell {
     median_cross_s: Option<f64>,
     /// Median speed of the chain's centre over the trial, m/s.
     median_speed_m_s: f64,
+    /// The deepest any shell reached into the wall, over the cell's seeds, mm.
+    deepest_in_wall_mm: f64,
 }
 
 /// Runs `snakeswarm climb`.
@@ -97,6 +99,8 @@ pub fn climb_table(args: ClimbArgs) -> Result<()> {
                 seeds: args.seeds,
                 median_cross_s: (!times.is_empty()).then(|| times[times.len() / 2]),
                 median_speed_m_s: speeds[speeds.len() / 2],
+                deepest_in_wall_mm: o.iter().map(|o| o.deepest_in_wall).fold(0.0, f64::max)
+                    * 1000.0,
             }
         })
         .collect();
@@ -119,6 +123,15 @@ pub fn climb_table(args: ClimbArgs) -> Result<()> {
             print!("{:>8}", format!("{}/{}", c.crossed, c.seeds));
         }
         println!();
+    }
+    if let Some(c) = cells
+        .iter()
+        .max_by(|a, b| a.deepest_in_wall_mm.total_cmp(&b.deepest_in_wall_mm))
+    {
+        println!(
+            "deepest shell in a wall: {:.1} mm ({} modules, {} cm)",
+            c.deepest_in_wall_mm, c.length, c.height_cm
+        );
     }
     Ok(())
 }

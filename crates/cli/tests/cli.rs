@@ -630,29 +630,6 @@ fn the_sanity_sweep_finds_nothing_wrong_in_the_first_200_seconds_of_five_seeds()
 }
 
 #[test]
-fn climbing_snakebots_keep_their_shells_out_of_the_low_walls() {
-    // The two trials in which the 100-seed sweep, before soft CCD, found a module
-    // swung down by its chain 10 mm into a low wall's edge, at 310 and 295 s.
-    for (seed, seconds) in [("21", "312"), ("54", "297")] {
-        let o = snakeswarm(&[
-            "check",
-            "--seeds",
-            "1",
-            "--first-seed",
-            seed,
-            "--seconds",
-            seconds,
-            "--json",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        assert_eq!(report["wall_penetrations"], 0, "seed {seed}: {report}");
-        // A Snakebot had climbed onto a low wall, so shells did touch one.
-        assert!(report["deepest_penetration_mm"].as_f64().unwrap() > 1.0);
-    }
-}
-
-#[test]
 fn the_fuzzer_gets_through_the_shipped_examples_without_a_panic() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let findings = temp_dir("fuzz");

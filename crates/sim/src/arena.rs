@@ -44,6 +44,26 @@ impl WallBox {
         dx.hypot(dy)
     }
 
+    /// How deep a sphere of `radius` centred at `c` (x, y, z) reaches into the box,
+    /// metres (0 when it only touches or is clear of it). The sanity sweep and the
+    /// climbing table use it to catch shells that the physics let into a wall.
+    pub fn shell_depth(&self, c: [f64; 3], radius: f64) -> f64 {
+        let lo = [self.x_min, self.y_min, 0.0];
+        let hi = [self.x_max, self.y_max, self.height];
+        if (0..3).all(|k| c[k] >= lo[k] && c[k] <= hi[k]) {
+            // The centre is in the box: the shell reaches through to the nearest face.
+            let to_face = (0..3)
+                .map(|k| (c[k] - lo[k]).min(hi[k] - c[k]))
+                .fold(f64::INFINITY, f64::min);
+            return radius + to_face;
+        }
+        let gap: f64 = (0..3)
+            .map(|k| (lo[k] - c[k]).max(c[k] - hi[k]).max(0.0).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        (radius - gap).max(0.0)
+    }
+
     /// Whether the segment from `a` to `b` in the floor plane touches the footprint
     /// (slab test), used to stop pheromone diffusing through walls.
     pub fn crosses(&self, a: (f64, f64), b: (f64, f64)) -> bool {
@@ -203,6 +223,31 @@ impl Arena {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const WALL: WallBox = WallBox {
+        x_min: 1.0,
+        x_max: 1.1,
+        y_min: 0.0,
+        y_max: 1.0,
+        height: 0.04,
+        kind: BoxKind::Low,
+    };
+
+    #[test]
+    fn a_shell_touching_or_on_top_of_a_wall_is_not_sunk_into_it() {
+        assert!(WALL.shell_depth([0.965, 0.5, 0.035], 0.035) < 1e-12);
+        assert!(WALL.shell_depth([1.05, 0.5, 0.075], 0.035) < 1e-12);
+        assert_eq!(WALL.shell_depth([0.9, 0.5, 0.035], 0.035), 0.0);
+    }
+
+    #[test]
+    fn a_shell_pushed_into_a_wall_is_sunk_by_its_overlap() {
+        let d = WALL.shell_depth([0.985, 0.5, 0.035], 0.035);
+        assert!((d - 0.02).abs() < 1e-9, "{d}");
+        // Centre inside, 1 cm from the west face: the shell reaches 4.5 cm in.
+        let d = WALL.shell_depth([1.01, 0.5, 0.02], 0.035);
+        assert!((d - 0.045).abs() < 1e-9, "{d}");
+    }
 
     #[test]
     fn corridor_has_the_papers_checkpoint_grid_and_gapped_high_walls() {

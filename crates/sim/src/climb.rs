@@ -28,6 +28,10 @@ pub struct ClimbOutcome {
     pub head_advance: f64,
     /// How far the chain's centre moved east on average over the trial, m/s.
     pub speed: f64,
+    /// The deepest any module's shell reached into the wall at any step, metres:
+    /// a chain swinging its modules onto the wall's edge is where fast contacts are
+    /// missed (docs/checks.md).
+    pub deepest_in_wall: f64,
 }
 
 /// How far the last module of a chain of `length` travels in [`climb`] before
@@ -77,13 +81,16 @@ pub fn climb(base: &Scenario, length: usize, height: f64, seed: u64, seconds: f6
     for k in 1..length {
         physics.dock(k, k - 1);
     }
-    let wall_east = arena.obstacles().first().map_or(f64::INFINITY, |w| w.x_max);
+    let wall = arena.obstacles().first().copied();
+    let wall_east = wall.map_or(f64::INFINITY, |w| w.x_max);
+    let radius = d / 2.0;
     let dt = s.physics.control_step;
     let steps = (seconds / dt).round() as usize;
     let centre_x =
         |p: &Bodies| (0..length).map(|k| p.pose(k).position[0]).sum::<f64>() / length as f64;
     let (start_centre, start_head) = (centre_x(&physics), physics.pose(0).position[0]);
     let mut crossed_at_s = None;
+    let mut deepest_in_wall = 0.0_f64;
     for step in 0..steps {
         let t = step as f64 * dt + phase / s.snakebot.frequency;
         for k in 0..length {
@@ -91,6 +98,12 @@ pub fn climb(base: &Scenario, length: usize, height: f64, seed: u64, seconds: f6
             physics.set_pitch(k, pitch_target(&s.snakebot, k, length, t));
         }
         physics.step();
+        if let Some(w) = &wall {
+            for k in 0..length {
+                deepest_in_wall =
+                    deepest_in_wall.max(w.shell_depth(physics.pose(k).position, radius));
+            }
+        }
         let tail_x = (0..length)
             .map(|k| physics.pose(k).position[0])
             .fold(f64::INFINITY, f64::min);
@@ -103,5 +116,6 @@ pub fn climb(base: &Scenario, length: usize, height: f64, seed: u64, seconds: f6
         crossed_at_s,
         head_advance: physics.pose(0).position[0] - start_head,
         speed: (centre_x(&physics) - start_centre) / seconds,
+        deepest_in_wall,
     }
 }

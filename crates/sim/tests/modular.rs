@@ -1,6 +1,7 @@
 //! The modular robot in physics: a single robot cannot climb a low wall, and the
 //! `assemble` controller builds a Snakebot of the whole swarm that climbs both low
-//! walls and is stopped by the high ones.
+//! walls and is stopped by the high ones, and a climbing chain keeps its shells out of
+//! the wall it climbs.
 
 mod common;
 
@@ -8,6 +9,7 @@ use std::sync::Arc;
 
 use snakeswarm_sim::Scenario;
 use snakeswarm_sim::arena::{Arena, BoxKind};
+use snakeswarm_sim::climb::climb;
 use snakeswarm_sim::engine::{Engine, Rapier3d};
 use snakeswarm_sim::scenario::{ControllerKind, WallKind};
 
@@ -37,6 +39,31 @@ fn a_single_robot_driven_at_the_low_wall_never_crosses_it() {
         assert!(
             max_x > low.x - low.thickness / 2.0 - 0.06,
             "it did drive into the wall: x = {max_x}"
+        );
+    }
+}
+
+#[test]
+fn a_snakebot_swinging_its_modules_over_a_low_wall_never_sinks_one_into_it() {
+    // Climbing, the gait swings each module down onto the wall's edge at up to
+    // ~0.8 m/s. Without soft CCD rapier found that contact a step late, with the
+    // shell already 10 mm inside (docs/checks.md); a shell held against a wall by the
+    // chain presses in 3 mm or so.
+    let corridor = Scenario::corridor();
+    let height = corridor
+        .arena
+        .walls
+        .iter()
+        .find(|w| w.kind == WallKind::Low)
+        .unwrap()
+        .height;
+    for seed in 1..=5 {
+        let o = climb(&corridor, 9, height, seed, 30.0);
+        assert!(o.crossed, "seed {seed}: the chain of 9 did not get over");
+        assert!(
+            o.deepest_in_wall < 0.005,
+            "seed {seed}: a shell went {:.1} mm into the wall",
+            o.deepest_in_wall * 1000.0
         );
     }
 }
