@@ -324,13 +324,7 @@ fn the_shipped_flat_table_matches_a_fresh_3d_measurement() {
             "{what}: {fresh} measured in 3D, {shipped} in the table"
         );
     }
-    let height = s
-        .arena
-        .walls
-        .iter()
-        .find(|w| w.kind == WallKind::Low)
-        .unwrap()
-        .height;
+    let height = common::first_low_wall(&s).height;
     let seeds = [1, 2, 3];
     for n in [9, 15] {
         let mut speeds: Vec<f64> = seeds

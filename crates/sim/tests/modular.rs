@@ -11,18 +11,11 @@ use snakeswarm_sim::Scenario;
 use snakeswarm_sim::arena::{Arena, BoxKind};
 use snakeswarm_sim::climb::climb;
 use snakeswarm_sim::engine::{Engine, Rapier3d};
-use snakeswarm_sim::scenario::{ControllerKind, WallKind};
+use snakeswarm_sim::scenario::ControllerKind;
 
 #[test]
 fn a_single_robot_driven_at_the_low_wall_never_crosses_it() {
-    let corridor = Scenario::corridor();
-    let low = corridor
-        .arena
-        .walls
-        .iter()
-        .find(|w| w.kind == WallKind::Low)
-        .unwrap()
-        .clone();
+    let low = common::first_low_wall(&Scenario::corridor());
     let (s, arena) = common::floor(low.x + 2.0, 1.0, vec![low.clone()]);
     for (y, heading) in [(0.5, 0.0), (0.3, 0.3), (0.7, -0.3), (0.5, 0.6), (0.2, 0.0)] {
         let mut p = Rapier3d::new(&s, &arena, &[(low.x - 0.4, y, heading)]);
@@ -50,13 +43,7 @@ fn a_snakebot_swinging_its_modules_over_a_low_wall_never_sinks_one_into_it() {
     // shell already 10 mm inside (docs/checks.md); a shell held against a wall by the
     // chain presses in 3 mm or so.
     let corridor = Scenario::corridor();
-    let height = corridor
-        .arena
-        .walls
-        .iter()
-        .find(|w| w.kind == WallKind::Low)
-        .unwrap()
-        .height;
+    let height = common::first_low_wall(&corridor).height;
     for seed in 1..=5 {
         let o = climb(&corridor, 9, height, seed, 30.0);
         assert!(o.crossed, "seed {seed}: the chain of 9 did not get over");

@@ -20,6 +20,16 @@ pub fn floor(length: f64, width: f64, walls: Vec<WallSpec>) -> (Scenario, Arena)
     (s, arena)
 }
 
+/// The scenario's first low wall, west to east.
+pub fn first_low_wall(s: &Scenario) -> WallSpec {
+    s.arena
+        .walls
+        .iter()
+        .find(|w| w.kind == WallKind::Low)
+        .expect("the scenario has a low wall")
+        .clone()
+}
+
 /// A low wall 5 cm thick across the whole floor at `x`, `height` metres tall.
 pub fn low_wall(x: f64, height: f64) -> WallSpec {
     WallSpec {
