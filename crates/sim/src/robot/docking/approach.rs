@@ -35,7 +35,9 @@ pub(super) enum Stage {
     Align,
     /// Creeping straight in with the connector on; the best range so far and when.
     Final { since: f64, best: f64, best_at: f64 },
-    /// Reversing away after a missed dock, until the given time.
+    /// Reversing away after a missed dock, until the given time; then back to the
+    /// standoff point if the ranges still fix the waiting robot, else localising
+    /// afresh.
     BackOff { until: f64 },
 }
 
@@ -92,7 +94,8 @@ impl Approach {
             return;
         }
         self.docked_since = None;
-        if let Some(t) = self.samples.estimate() {
+        let fix = self.samples.estimate();
+        if let Some(t) = fix {
             self.target = Some(t);
         }
         let me = DVec2::from(p.odometry);
@@ -138,10 +141,18 @@ impl Approach {
             ) => self.final_approach(params, p, a, t, since, best, best_at),
             (Stage::BackOff { until }, Some(_)) => {
                 set_wheels(a, params, -0.05, 0.0);
-                if p.time >= until {
+                if p.time < until {
+                    stage
+                } else if fix.is_some() {
                     Stage::ToStandoff
                 } else {
-                    stage
+                    // The ranges since the last fix were all taken along the one line
+                    // of the creep in, which cannot tell a fix that is off to one side,
+                    // so a wrong one would lead every retry to the same miss. Seed 95
+                    // of the corridor: a fix 4.6 cm off, six misses in 50 s.
+                    self.samples.clear();
+                    self.target = None;
+                    Stage::Localising { since: p.time }
                 }
             }
         };
@@ -315,4 +326,69 @@ pub(super) fn go_to(
         speed.min(d.length()) * error.cos()
     };
     set_wheels(a, params, forward, turn);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{Ir, Sample};
+    use crate::scenario::Scenario;
+
+    /// What a docker backing off at `odometry`, facing east, perceives at `time`.
+    fn backing_off(time: f64, odometry: [f64; 2]) -> Perception<'static> {
+        Perception {
+            me: 1,
+            time,
+            ir: Ir::seen(&[None; 4]),
+            heading: 0.0,
+            pheromone: Sample::default(),
+            odometry,
+            front_docked: false,
+            rear_docked: false,
+            inbox: &[],
+        }
+    }
+
+    /// A docker that missed, whose fix was made earlier and is off to one side, and
+    /// whose ranges since were all taken on the one line it crept in along.
+    fn missed_on_a_stale_fix(params: &DockingParams, truth: DVec2) -> Approach {
+        let mut ap = Approach::new(0, 0, 0.0, 0.0);
+        ap.target = Some(truth + DVec2::new(0.0, 0.046));
+        for k in 0..12 {
+            let at = truth - DVec2::X * (params.diameter + 0.01 * k as f64);
+            ap.samples.add(at, at.distance(truth));
+        }
+        ap.stage = Stage::BackOff { until: 2.0 };
+        ap
+    }
+
+    #[test]
+    fn a_docker_whose_misses_give_no_new_fix_localises_afresh() {
+        let params = DockingParams::from_scenario(&Scenario::corridor());
+        let truth = DVec2::new(0.4, 0.1);
+        let mut ap = missed_on_a_stale_fix(&params, truth);
+        assert_eq!(ap.samples.estimate(), None, "ranges on a line give no fix");
+        let mut a = Actuation::default();
+        let at = (truth - DVec2::X * 0.2).into();
+        ap.drive(&params, &backing_off(1.0, at), &mut a);
+        assert!(matches!(ap.stage, Stage::BackOff { .. }), "{:?}", ap.stage);
+        ap.drive(&params, &backing_off(2.0, at), &mut a);
+        assert!(
+            matches!(ap.stage, Stage::Localising { .. }),
+            "{:?}",
+            ap.stage
+        );
+        assert_eq!((ap.target, ap.samples.len()), (None, 0));
+
+        // Ranges that fix the target again send it straight back to the standoff
+        // point, on the new fix.
+        let mut ap = missed_on_a_stale_fix(&params, truth);
+        for k in 0..8 {
+            let at = truth - DVec2::from_angle(0.3 * k as f64 - 1.0) * 0.25;
+            ap.samples.add(at, at.distance(truth));
+        }
+        ap.drive(&params, &backing_off(2.0, at), &mut a);
+        assert!(matches!(ap.stage, Stage::ToStandoff), "{:?}", ap.stage);
+        assert!(ap.target.expect("a fix").distance(truth) < 0.005);
+    }
 }

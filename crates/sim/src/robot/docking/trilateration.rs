@@ -41,6 +41,12 @@ impl Trilateration {
         self.cached = None;
     }
 
+    /// Forgets every sample, to localise afresh.
+    pub fn clear(&mut self) {
+        self.samples.clear();
+        self.cached = None;
+    }
+
     /// Samples held.
     pub fn len(&self) -> usize {
         self.samples.len()
