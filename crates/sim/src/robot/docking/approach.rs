@@ -23,6 +23,8 @@ pub(super) struct Approach {
     /// Steering round an obstacle: turn direction, end of the turn, end of the
     /// straight run past it.
     pub(super) detour: Option<(f64, f64, f64)>,
+    /// Missed docks in a row after which the ranges no longer fixed the target.
+    pub(super) misses_without_fix: usize,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -36,8 +38,8 @@ pub(super) enum Stage {
     /// Creeping straight in with the connector on; the best range so far and when.
     Final { since: f64, best: f64, best_at: f64 },
     /// Reversing away after a missed dock, until the given time; then back to the
-    /// standoff point if the ranges still fix the waiting robot, else localising
-    /// afresh.
+    /// standoff point, or localising afresh after the second miss in a row whose
+    /// ranges gave no fix of the waiting robot.
     BackOff { until: f64 },
 }
 
@@ -51,6 +53,13 @@ pub(super) const ARRIVE: f64 = 0.08;
 pub(super) const ARRIVE_WITHIN: f64 = 0.05;
 /// Lateral clearance kept from the waiting chain's axis when steering round it, metres.
 pub(super) const CHAIN_CLEARANCE: f64 = 0.10;
+/// Missed docks in a row, each leaving no fix of the waiting robot, after which a
+/// docker forgets its ranges and localises afresh. A miss that leaves no fix happens
+/// on a good fix too, and a retry on it is quicker than localising: localising
+/// after the first made the flat engine's reconfigurations longer in 11 of 12 rows
+/// of `experiment heads --engine flat` (seeds 1 to 30 and 41 to 50), where after
+/// the second its trials are the same to the bit as with no localising at all.
+pub(super) const MISSES_BEFORE_RELOCALISING: usize = 2;
 
 impl Approach {
     pub(super) fn new(chain: RobotId, waiter: RobotId, heading: f64, time: f64) -> Self {
@@ -67,6 +76,7 @@ impl Approach {
             next_keepalive: time,
             docked_since: None,
             detour: None,
+            misses_without_fix: 0,
         }
     }
 
@@ -144,12 +154,17 @@ impl Approach {
                 if p.time < until {
                     stage
                 } else if fix.is_some() {
+                    self.misses_without_fix = 0;
+                    Stage::ToStandoff
+                } else if self.misses_without_fix + 1 < MISSES_BEFORE_RELOCALISING {
+                    self.misses_without_fix += 1;
                     Stage::ToStandoff
                 } else {
                     // The ranges since the last fix were all taken along the one line
                     // of the creep in, which cannot tell a fix that is off to one side,
                     // so a wrong one would lead every retry to the same miss. Seed 95
                     // of the corridor: a fix 4.6 cm off, six misses in 50 s.
+                    self.misses_without_fix = 0;
                     self.samples.clear();
                     self.target = None;
                     Stage::Localising { since: p.time }
@@ -372,17 +387,20 @@ mod tests {
         let at = (truth - DVec2::X * 0.2).into();
         ap.drive(&params, &backing_off(1.0, at), &mut a);
         assert!(matches!(ap.stage, Stage::BackOff { .. }), "{:?}", ap.stage);
+        // The first miss without a fix is retried on the old fix, the second is not.
         ap.drive(&params, &backing_off(2.0, at), &mut a);
-        assert!(
-            matches!(ap.stage, Stage::Localising { .. }),
-            "{:?}",
-            ap.stage
-        );
+        assert!(matches!(ap.stage, Stage::ToStandoff), "{:?}", ap.stage);
+        assert!(ap.target.is_some());
+        ap.stage = Stage::BackOff { until: 4.0 };
+        ap.drive(&params, &backing_off(4.0, at), &mut a);
+        let localising = matches!(ap.stage, Stage::Localising { .. });
+        assert!(localising, "{:?}", ap.stage);
         assert_eq!((ap.target, ap.samples.len()), (None, 0));
 
         // Ranges that fix the target again send it straight back to the standoff
         // point, on the new fix.
         let mut ap = missed_on_a_stale_fix(&params, truth);
+        ap.misses_without_fix = 1;
         for k in 0..8 {
             let at = truth - DVec2::from_angle(0.3 * k as f64 - 1.0) * 0.25;
             ap.samples.add(at, at.distance(truth));
@@ -390,5 +408,6 @@ mod tests {
         ap.drive(&params, &backing_off(2.0, at), &mut a);
         assert!(matches!(ap.stage, Stage::ToStandoff), "{:?}", ap.stage);
         assert!(ap.target.expect("a fix").distance(truth) < 0.005);
+        assert_eq!(ap.misses_without_fix, 0);
     }
 }
