@@ -23,7 +23,8 @@ pub(super) struct Approach {
     /// Steering round an obstacle: turn direction, end of the turn, end of the
     /// straight run past it.
     pub(super) detour: Option<(f64, f64, f64)>,
-    /// Missed docks in a row after which the ranges no longer fixed the target.
+    /// Missed docks in a row so far, each ending with ranges that gave no fix of
+    /// the waiting robot; reset by a fix or by localising afresh.
     pub(super) misses_without_fix: usize,
 }
 
