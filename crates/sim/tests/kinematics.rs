@@ -1,6 +1,7 @@
 //! The differential drive and the IR rays, in physics.
 
 use snakeswarm_sim::arena::Arena;
+use snakeswarm_sim::calibration::wheel_response;
 use snakeswarm_sim::engine::{Engine, Rapier3d};
 use snakeswarm_sim::scenario::{Scenario, WallKind, WallSpec, WheelModel};
 
@@ -123,4 +124,34 @@ fn ir_rays_report_the_distance_to_a_wall() {
     let mut ir = vec![None; s.robot.ir_angles_deg.len()];
     p.ir(0, &mut ir);
     assert!(ir.iter().all(Option::is_none), "{ir:?}");
+}
+
+/// The one-body robot's motors are calibrated (`physics.contact_*`) so that it
+/// answers a wheel command as the three-body robot does: the lag with which its
+/// speed settles, and the shares of the commanded speed and turn it settles to.
+/// Uncalibrated, its lag was a seventh of the other's and it turned a tenth faster.
+#[test]
+fn the_one_body_robot_answers_its_wheels_as_the_three_body_robot_does() {
+    let bodies = Scenario::corridor();
+    let mut contact = bodies.clone();
+    contact.physics.wheels = WheelModel::Contact;
+    let (b, c) = (wheel_response(&bodies), wheel_response(&contact));
+    assert!(
+        (c.lag_s / b.lag_s - 1.0).abs() < 0.15,
+        "lag {} s against {} s",
+        c.lag_s,
+        b.lag_s
+    );
+    assert!(
+        (c.forward_scale - b.forward_scale).abs() < 0.03,
+        "speed x{} against x{}",
+        c.forward_scale,
+        b.forward_scale
+    );
+    assert!(
+        (c.turn_scale - b.turn_scale).abs() < 0.03,
+        "turn x{} against x{}",
+        c.turn_scale,
+        b.turn_scale
+    );
 }

@@ -55,6 +55,28 @@ fn a_snakebot_swinging_its_modules_over_a_low_wall_never_sinks_one_into_it() {
     }
 }
 
+/// The one-body robot's wheels (`wheels = "contact"`) cannot turn on their shell,
+/// so a braked one held the floor as a braked wheel body, whose motor gives, does
+/// not: its chains of 9 crossed 6 cm walls that three-body chains of 15 cannot.
+/// Its calibrated wheel friction keeps the three-body robot's limits: 9 modules
+/// climb the corridor's low walls and not 6 cm.
+#[test]
+fn the_one_body_robots_chains_climb_what_three_body_chains_climb() {
+    let mut contact = Scenario::corridor();
+    contact.physics.wheels = snakeswarm_sim::scenario::WheelModel::Contact;
+    let height = common::first_low_wall(&contact).height;
+    for seed in 1..=3 {
+        assert!(
+            climb(&contact, 9, height, seed, 60.0).crossed,
+            "seed {seed}: 9 modules did not climb {height} m"
+        );
+        assert!(
+            !climb(&contact, 9, 0.06, seed, 60.0).crossed,
+            "seed {seed}: 9 modules climbed 6 cm"
+        );
+    }
+}
+
 #[test]
 fn the_assembled_snakebot_climbs_both_low_walls_and_stops_at_the_high_walls() {
     let scenario = Arc::new(Scenario::corridor());

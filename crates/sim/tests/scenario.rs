@@ -70,6 +70,11 @@ fn impossible_values_name_their_key_path() {
         ),
         (("loss = 0.0", "loss = 1.5"), "radio.loss", "at most 1"),
         (
+            ("contact_turn_scale = 0.9", "contact_turn_scale = 0.0"),
+            "physics.contact_turn_scale",
+            "positive",
+        ),
+        (
             ("flat_noise = 0.0", "flat_noise = 1.0"),
             "physics.flat_noise",
             "below 1",

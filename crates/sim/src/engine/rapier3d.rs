@@ -160,7 +160,11 @@ impl Rapier3d {
                 })),
                 WheelModel::Contact => {
                     for (side, anchor) in anchors.into_iter().enumerate() {
+                        // The lower coefficient of a pair wins, so this one holds
+                        // against floor and walls alike.
                         let wheel = wheel_collider()
+                            .friction(p.contact_wheel_friction as f32)
+                            .friction_combine_rule(CoefficientCombineRule::Min)
                             .density(0.0)
                             .translation(anchor)
                             .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
@@ -188,7 +192,14 @@ impl Rapier3d {
             .collect();
         let v = |c: [f64; 3]| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32);
         let drive = WheelDrive {
+            commands: vec![[0.0; 2]; robots.len()],
             speeds: vec![[0.0; 2]; robots.len()],
+            follow: if p.contact_wheel_lag > 0.0 {
+                -(-p.control_step / p.contact_wheel_lag).exp_m1() as f32
+            } else {
+                1.0
+            },
+            turn_scale: p.contact_turn_scale as f32,
             wheel_radius,
         };
         Self {
@@ -271,14 +282,15 @@ impl Engine for Rapier3d {
     }
 
     fn set_wheel_speeds(&mut self, i: usize, left: f64, right: f64) {
-        let speeds = [left as f32, right as f32];
         let robot = &self.robots[i];
-        if robot.motors.is_none() && (speeds != [0.0; 2] || self.drive.speeds[i] != [0.0; 2]) {
-            // Nothing else wakes a contact-driven robot that has fallen asleep; one
-            // braked before and now may sleep on.
-            self.world.bodies[robot.shell].wake_up(true);
+        if robot.motors.is_none() {
+            self.drive.command(i, left as f32, right as f32);
+            if self.drive.commands[i] != [0.0; 2] || self.drive.speeds[i] != [0.0; 2] {
+                // Nothing else wakes a contact-driven robot that has fallen asleep;
+                // one whose wheels have stopped may sleep on.
+                self.world.bodies[robot.shell].wake_up(true);
+            }
         }
-        self.drive.speeds[i] = speeds;
         for (handle, speed) in robot.motors.iter().flatten().zip([left, right]) {
             if let Some(joint) = self.world.impulse_joints.get_mut(*handle, true) {
                 // The wheel turns about the shell's +y (left) axis; positive spin
@@ -294,6 +306,7 @@ impl Engine for Rapier3d {
 
     // All physics sub-steps of one control step.
     fn step(&mut self) {
+        self.drive.follow_commands();
         for _ in 0..self.substeps {
             self.damp_pitch();
             self.world.step_with_events(&self.drive, &());
@@ -337,8 +350,8 @@ impl Engine for Rapier3d {
     fn wheel_speeds(&self, i: usize) -> (f64, f64) {
         let robot = &self.robots[i];
         let Some([left, right]) = robot.motors else {
-            // A wheel driven through its contacts spins as commanded; any slip is
-            // at the floor, where an encoder does not see it either.
+            // A wheel driven through its contacts spins as its motor drives it;
+            // any slip is at the floor, where an encoder does not see it either.
             let [left, right] = self.drive.speeds[i];
             return (left as f64, right as f64);
         };
@@ -430,15 +443,48 @@ impl Engine for Rapier3d {
 }
 
 /// The physics hook that drives contact-modelled wheels: each wheel contact's
-/// surface moves as a rim spinning at the commanded speed about the axle would,
+/// surface moves as a rim spinning at its motor's speed about the axle would,
 /// and the friction solver does the rest, slip included.
+///
+/// The motors are calibrated to respond as the wheel bodies of `"bodies"` do
+/// (docs/performance.md): the rims follow their command with a first-order lag,
+/// and their difference, which turns the robot, is scaled down as those wheels'
+/// slip scales down the turn.
 struct WheelDrive {
-    /// Commanded rim speeds, m/s, left and right, per robot.
+    /// Rim speeds the controller asked for, m/s, left and right, per robot, with
+    /// the turn scaled.
+    commands: Vec<[f32; 2]>,
+    /// Rim speeds now, m/s, left and right, per robot.
     speeds: Vec<[f32; 2]>,
+    /// The share of the gap to its command that a rim closes in one control step.
+    follow: f32,
+    turn_scale: f32,
     wheel_radius: f32,
 }
 
 impl WheelDrive {
+    /// Below this a rim told to stop has stopped, m/s; without it, the lag would
+    /// leave it turning at a vanishing speed for ever.
+    const STOPPED: f32 = 1e-4;
+
+    fn command(&mut self, robot: usize, left: f32, right: f32) {
+        let (mean, half_difference) = ((left + right) / 2.0, (right - left) / 2.0);
+        let turn = half_difference * self.turn_scale;
+        self.commands[robot] = [mean - turn, mean + turn];
+    }
+
+    /// Moves every rim one control step toward its command.
+    fn follow_commands(&mut self) {
+        for (speeds, commands) in self.speeds.iter_mut().zip(&self.commands) {
+            for (speed, &command) in speeds.iter_mut().zip(commands) {
+                *speed += (command - *speed) * self.follow;
+                if command == 0.0 && speed.abs() < Self::STOPPED {
+                    *speed = 0.0;
+                }
+            }
+        }
+    }
+
     /// A wheel collider's `user_data`: robot and side, plus one so that 0 marks
     /// every other collider.
     fn tag(robot: usize, side: usize) -> u128 {

@@ -276,6 +276,23 @@ pub struct PhysicsSpec {
     /// How the 3D engine models a robot's wheels (`"bodies"` by default).
     #[serde(default)]
     pub wheels: WheelModel,
+    /// With `wheels = "contact"`: the time constant, seconds, with which a rim's
+    /// speed follows its command. The three-body robot's speed settles with about
+    /// 0.33 s; the one-body robot, whose rims would otherwise jump to their
+    /// command, then does too (`snakeswarm calibrate flat` measures both).
+    #[serde(default = "default_contact_wheel_lag")]
+    pub contact_wheel_lag: f64,
+    /// With `wheels = "contact"`: the factor on the difference of the two rims'
+    /// commands, so that the robot turns at the share of its kinematic rate that
+    /// the three-body robot's slipping wheels give (about 0.9).
+    #[serde(default = "default_contact_turn_scale")]
+    pub contact_turn_scale: f64,
+    /// With `wheels = "contact"`: the Coulomb friction of the wheels on floor and
+    /// walls. It stands in for what a braked wheel body's motor gives under load,
+    /// where a rim on the shell cannot turn at all: at the combined 0.75, chains of
+    /// 7 modules crossed 6 cm walls that three-body chains of 15 cannot.
+    #[serde(default = "default_contact_wheel_friction")]
+    pub contact_wheel_friction: f64,
     /// The flat engine's noise on what it takes from 3D, as a fraction: each
     /// chain's hold at a low wall, and each trial's Snakebot crawling speed, is
     /// the calibrated value times a factor drawn evenly from `1 - flat_noise` to
@@ -284,6 +301,18 @@ pub struct PhysicsSpec {
     /// 0, the default, keeps them exact.
     #[serde(default)]
     pub flat_noise: f64,
+}
+
+fn default_contact_wheel_lag() -> f64 {
+    0.32
+}
+
+fn default_contact_turn_scale() -> f64 {
+    0.9
+}
+
+fn default_contact_wheel_friction() -> f64 {
+    0.19
 }
 
 /// How the 3D engine models a robot's two wheels.

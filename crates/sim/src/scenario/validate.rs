@@ -277,6 +277,9 @@ impl Scenario {
         positive("physics.static_contact_hz", p.static_contact_hz)?;
         non_negative("physics.soft_ccd_prediction", p.soft_ccd_prediction)?;
         non_negative("physics.shell_pitch_damping", p.shell_pitch_damping)?;
+        non_negative("physics.contact_wheel_lag", p.contact_wheel_lag)?;
+        positive("physics.contact_turn_scale", p.contact_turn_scale)?;
+        non_negative("physics.contact_wheel_friction", p.contact_wheel_friction)?;
         fraction("physics.flat_noise", p.flat_noise, true)?;
         if self.trial_seconds < p.control_step {
             return Err(invalid("trial_seconds", "shorter than one control step"));
