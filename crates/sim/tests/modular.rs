@@ -56,8 +56,8 @@ fn a_snakebot_swinging_its_modules_over_a_low_wall_never_sinks_one_into_it() {
 }
 
 /// The one-body robot's wheels (`wheels = "contact"`) cannot turn on their shell,
-/// so a braked one held the floor as a braked wheel body, whose motor gives, does
-/// not: its chains of 9 crossed 6 cm walls that three-body chains of 15 cannot.
+/// so a braked one held the floor harder than a braked wheel body, whose motor
+/// gives: its chains of 9 crossed 6 cm walls that three-body chains of 15 cannot.
 /// Its calibrated wheel friction keeps the three-body robot's limits: 9 modules
 /// climb the corridor's low walls and not 6 cm.
 #[test]
