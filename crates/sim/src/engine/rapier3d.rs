@@ -191,9 +191,15 @@ impl Rapier3d {
             })
             .collect();
         let v = |c: [f64; 3]| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32);
+        // Wheel bodies have motors of their own: the drive then holds no robot, and
+        // its lag costs the step nothing.
+        let driven = match p.wheels {
+            WheelModel::Bodies => 0,
+            WheelModel::Contact => robots.len(),
+        };
         let drive = WheelDrive {
-            commands: vec![[0.0; 2]; robots.len()],
-            speeds: vec![[0.0; 2]; robots.len()],
+            commands: vec![[0.0; 2]; driven],
+            speeds: vec![[0.0; 2]; driven],
             follow: if p.contact_wheel_lag > 0.0 {
                 -(-p.control_step / p.contact_wheel_lag).exp_m1() as f32
             } else {
@@ -452,7 +458,7 @@ impl Engine for Rapier3d {
 /// slip scales down the turn.
 struct WheelDrive {
     /// Rim speeds the controller asked for, m/s, left and right, per robot, with
-    /// the turn scaled.
+    /// the turn scaled; empty when the wheels are bodies.
     commands: Vec<[f32; 2]>,
     /// Rim speeds now, m/s, left and right, per robot.
     speeds: Vec<[f32; 2]>,
